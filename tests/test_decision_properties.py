@@ -9,6 +9,7 @@ import json
 import math
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -170,3 +171,19 @@ def test_decide_all_is_json_serialisable(mp):
     mat, p = mp
     text = json.dumps(decide_all(mat, p).to_dict(), allow_nan=False)
     assert json.loads(text)["matrix"]["alternatives"] == list(mat.alternatives)
+
+
+def test_certainty_equivalent_at_a_vanishing_risk_aversion_is_the_expected_value():
+    """A subnormal or tiny risk aversion (found by hypothesis: a = 5e-324 once gave 2.2 for payoffs
+    0, 0, 2) is the risk-neutral limit, and the series branch joins the exact one smoothly."""
+    from layline.decision import PayoffMatrix, expected_utility
+
+    m = PayoffMatrix(alternatives=("A0",), outcomes=("S0", "S1", "S2"), values=np.array([[0.0, 0.0, 2.0]]))
+    p = [0.2, 0.2, 0.6]
+    for a in (5e-324, -5e-324, 1e-300, 1e-12):
+        assert expected_utility(m, p, a).scores[0] == pytest.approx(1.2, abs=1e-9)
+    # just inside the series branch (|a d| < 1e-4) it agrees with the direct formula
+    x, w = np.array([0.0, 0.0, 2.0]), np.array(p)
+    for a in (0.99e-4 / 1.2, 1.01e-4 / 1.2, -0.99e-4 / 1.2):
+        direct = -math.log1p(math.fsum(w * np.expm1(-a * x))) / a
+        assert expected_utility(m, p, a).scores[0] == pytest.approx(direct, abs=1e-10)

@@ -730,7 +730,14 @@ def _certainty_equivalent(row: np.ndarray, p: np.ndarray, a: float) -> float:
     mean = math.fsum(x * w)
     if a == 0.0:
         return mean
-    z = -a * (x - mean)
+    d = x - mean
+    z = -a * d
+    if np.max(np.abs(z)) < 1e-4:
+        # cumulant series ln E[e^(-a d)] = a^2 k2 / 2 - a^3 k3 / 6 + O(a^4 k4): exact to ~1e-13 of the
+        # payoff range here, and free of the division by a tiny (even subnormal) a
+        k2 = math.fsum(w * d * d)
+        k3 = math.fsum(w * d * d * d)
+        return mean - 0.5 * a * k2 + a * a * k3 / 6.0
     if np.max(np.abs(z)) < 1.0:
         # ln E[e^z] with E[e^z] = 1 + E[expm1(z)]: keeps the O(a) accuracy as a -> 0
         return mean - math.log1p(math.fsum(w * np.expm1(z))) / a
