@@ -6,7 +6,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.layline-installed
 
-.PHONY: demo test install lint bench clean
+.PHONY: demo test install lint bench targets clean
 
 $(STAMP): pyproject.toml web/package.json web/package-lock.json web/build.mjs $(wildcard web/src/*.js)
 	$(PYTHON) -m venv $(VENV)
@@ -28,10 +28,13 @@ test: $(STAMP)
 	$(BIN)/python -m pytest -q -rfE --durations=10
 
 lint: $(STAMP)
-	$(BIN)/ruff check src tests benchmarks examples
+	$(BIN)/ruff check src tests benchmarks examples tools
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_physics.py --quick
+
+targets: $(STAMP)
+	$(BIN)/python tools/write_targets.py
 
 clean:
 	rm -rf $(VENV) out build src/*.egg-info

@@ -23,6 +23,7 @@ LAYERS = {
     "race": 3,
     "vpp": 3,
     "scenario": 4,
+    "targets": 4,
     "results": 4,
     "decision": 4,
     "experiment": 4,

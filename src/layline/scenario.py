@@ -29,11 +29,10 @@ from layline.crew.navigator import StrategySettings, build_nav, strategy_setting
 from layline.crew.trimmer import build_trim, trim_settings
 from layline.errors import ConfigError, field_error, validation_message
 from layline.race import BoatEntry, RaceOutput, run
+from layline.targets import Targets, table_for
 from layline.units import DEG, KNOT, wrap_pi
-from layline.vpp import polar as vpp_polar
 from layline.wind import WindField, build_bank, build_wind, parse_wind
 from layline.yacht import dynamics as dyn
-from layline.yacht.model import YachtModel, build_model
 from layline.yacht.params import Yacht, builtin_names, load_yacht
 from layline.yacht.sails import optimal_sheet
 
@@ -172,10 +171,9 @@ def _load_yacht(name: str, where: str) -> Yacht:
         raise ConfigError(f"{where}: {exc}") from None
 
 
-@functools.lru_cache(maxsize=64)
-def _builtin_yacht_info(name: str, tws: float) -> _YachtInfo:
-    """The VPP targets of a built-in yacht at a wind speed (memoized: builds of many runs share them)."""
-    return yacht_info(_builtin_yacht(name), tws)
+def yacht_targets(y: Yacht, tws: float, builtin: str | None = None) -> Targets:
+    """The crew's VPP targets of a yacht at a wind speed, from its target table (``layline.targets``)."""
+    return table_for(y, builtin).at(tws)
 
 
 @dataclass
@@ -200,69 +198,6 @@ class Race:
                    helm_every=self.helm_every, trim_every=self.trim_every, progress=progress, record=record)
 
 
-@dataclass
-class _YachtInfo:
-    model: YachtModel
-    beat_twa: float
-    run_twa: float
-    beat_awa: float
-    run_awa: float
-    beat_leeway: float
-    polar_twa: np.ndarray
-    polar_rudder: np.ndarray  # equilibrium rudder [rad] at polar_twa (starboard tack)
-    polar_leeway: np.ndarray
-    set_ranges_deg: list  # per sail set, the |TWA| range [deg] where the VPP finds it fastest
-
-
-def yacht_info(y: Yacht, tws: float) -> _YachtInfo:
-    """The VPP-derived targets of a yacht at a wind speed: beat/run angles and AWAs, weather helm table."""
-    model = build_model(y)
-    twa = np.radians(np.arange(30.0, 181.0, 5.0))
-    p = vpp_polar(y, np.array([tws]), twa)
-    # the trimmer's sail choice: each set over the TWA range where the VPP finds it fastest
-    best = p.sail_set[0]
-    deg = np.degrees(twa)
-    ranges = []
-    for k in range(len(p.sail_sets)):
-        sel = deg[best == k]
-        if sel.size == 0:
-            ranges.append([179.99, 180.0])
-            continue
-        lo = 0.0 if k == best[0] else max(float(sel.min()) - 2.5, 0.0)
-        hi = 180.0 if k == best[-1] else min(float(sel.max()) + 2.5, 180.0)
-        ranges.append([lo, hi])
-    beat_twa = float(p.beat_twa[0])
-    run_twa = float(p.run_twa[0])
-
-    def awa_at(twa_track):
-        # the apparent wind angle the helmsman steers by (the masthead instruments', heel-corrected) in
-        # the VPP's equilibrium at this TWA
-        from layline.vpp import equilibrium
-        from layline.yacht.sails import instrument_wind
-
-        z = equilibrium(model, tws, twa_track, 0, 1.0, 1.0)
-        if z is None:
-            return abs(math.atan2(tws * math.sin(twa_track), tws * math.cos(twa_track)))
-        U, V, phi, _ = z
-        gamma_t = twa_track - math.atan2(-V, U)  # the TWA from the heading
-        _, awa, _ = instrument_wind(math.cos(phi), U, V, tws, gamma_t, model.zg, model.h_mast, model.z0,
-                                    model.inv_log_zref)
-        return abs(float(awa))
-
-    return _YachtInfo(
-        model=model,
-        beat_twa=beat_twa,
-        run_twa=run_twa,
-        beat_awa=awa_at(beat_twa),
-        run_awa=awa_at(run_twa),
-        beat_leeway=float(np.interp(beat_twa, twa, p.leeway[0])),
-        polar_twa=twa - p.leeway[0],
-        polar_rudder=p.rudder[0],
-        polar_leeway=p.leeway[0],
-        set_ranges_deg=ranges,
-    )
-
-
 def _first_leg_is_beat(course: Course, x: float, y: float, twd: float, beat_twa: float) -> bool:
     from layline.course import bearing_distance
 
@@ -271,18 +206,19 @@ def _first_leg_is_beat(course: Course, x: float, y: float, twd: float, beat_twa:
     return abs(wrap_pi(brg - twd)) < beat_twa + 5.0 * DEG
 
 
-def initial_state(info: _YachtInfo, tws: float, twd: float, tack: float, x: float, y: float,
+def initial_state(info: Targets, tws: float, twd: float, tack: float, x: float, y: float,
                   beat: bool, heading: float | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """A boat in equilibrium: close-hauled on ``tack`` (+1 starboard) when ``beat``, else on ``heading``."""
-    from layline.vpp import equilibrium
+    """A boat near equilibrium: close-hauled on ``tack`` (+1 starboard) when ``beat``, else on ``heading``.
 
+    The equilibrium (full power, first sail set) is the target table's at the start wind."""
     m = info.model
     if beat:
         twa = info.beat_twa
+        z = info.beat_eq
     else:
         twa = abs(wrap_pi(twd - heading)) if heading is not None else 90.0 * DEG
         twa = min(max(twa, info.beat_twa), 175.0 * DEG)
-    z = equilibrium(m, tws, twa, 0, 1.0, 1.0)
+        z = info.equilibrium_at(twa)
     if z is None:  # no equilibrium at full trim: start slowly, upright, and let the crew settle
         z = np.array([0.5 * tws, 0.0, 0.0, 0.0])
     U, V, phi, delta = z
@@ -335,7 +271,7 @@ def build(sc: Scenario, policies: dict | None = None, wind_fields: list[WindFiel
     if unknown:
         raise ConfigError(f"policies: boats {unknown} are not in the scenario ({[b.name for b in sc.boats]})")
     seeds = np.random.SeedSequence(sim.seed).spawn(len(sc.boats))
-    infos: dict[str, _YachtInfo] = {}
+    infos: dict[str, Targets] = {}
     yachts: dict[str, Yacht] = {}
     entries: list[BoatEntry] = []
     start = course.model.wp[0]
@@ -360,7 +296,7 @@ def build(sc: Scenario, policies: dict | None = None, wind_fields: list[WindFiel
         tws_key = round(tws0, 2)  # the targets depend on the start wind to 1 cm/s only
         key = f"{b.yacht}@{tws_key:.2f}"
         if key not in infos:
-            infos[key] = _builtin_yacht_info(b.yacht, tws_key) if b.yacht in builtin_names() else yacht_info(y, tws_key)
+            infos[key] = yacht_targets(y, tws_key, b.yacht if b.yacht in builtin_names() else None)
         info = infos[key]
         strat: StrategySettings = strategy_settings(b.strategy, where=f"{where}.strategy")
         upd = {}

@@ -1,0 +1,94 @@
+"""The crew's target tables (layline.targets): shipped tables current and equal to the VPP, interpolation."""
+
+import json
+import math
+import tomllib
+
+import numpy as np
+import pytest
+
+from layline import scenario, targets
+from layline.units import DEG
+from layline.vpp import equilibrium
+from layline.yacht.params import builtin_names, load_yacht, yacht_from_dict
+
+YACHTS = {name: load_yacht(name) for name in builtin_names()}
+
+
+@pytest.mark.parametrize("name", sorted(YACHTS))
+def test_shipped_table_is_current(name):
+    """A built-in race needs no VPP only while its shipped table matches the physics: after a change to
+    the force models, the VPP or a built-in yacht, run ``python tools/write_targets.py``."""
+    d = json.loads(targets.shipped_path(name).read_text())
+    assert d["digest"] == targets.yacht_digest(YACHTS[name]), "stale: run python tools/write_targets.py"
+    tws = [r["tws"] for r in d["rows"]]
+    assert tws == pytest.approx(list(targets.SHIPPED_TWS))
+
+
+@pytest.mark.parametrize("name,tws", [("acc-v5", 6.0), ("yd41", 4.5)])
+def test_shipped_rows_equal_a_fresh_solve(name, tws):
+    y = YACHTS[name]
+    table = targets.table_for(y, name)
+    k = int(round(tws / targets.TWS_STEP))
+    assert k in table.rows  # loaded from the package, not solved
+    fresh = targets.solve_row(y, table.model, tws)
+    for key, v in fresh.to_json().items():
+        np.testing.assert_allclose(np.array(table.rows[k].to_json()[key], dtype=float), np.array(v, dtype=float),
+                                   rtol=1e-12, atol=1e-12, equal_nan=True, err_msg=key)
+
+
+def test_a_built_in_race_needs_no_vpp(monkeypatch):
+    """The cold-start saving: the default race builds from the shipped tables alone."""
+    def no_vpp(*a, **k):
+        raise AssertionError("the VPP was called for a built-in yacht")
+
+    monkeypatch.setattr(targets, "_TABLES", {})  # nothing solved earlier in this process
+    monkeypatch.setattr(targets, "solve_row", no_vpp)
+    race = scenario.build(scenario.default())
+    assert len(race.boats) == 6
+
+
+def test_interpolated_targets_are_close_to_the_vpp_between_rows():
+    """Between two rows the interpolated start equilibrium is within 1 % of speed and 0.3 deg of heel of
+    the VPP's own equilibrium at that wind and angle, and the angles lie between the rows' angles."""
+    y = YACHTS["acc-v5"]
+    table = targets.table_for(y, "acc-v5")
+    for tws in (5.13, 6.37, 8.8):
+        t = table.at(tws)
+        a, b = table.row(int(tws // targets.TWS_STEP)), table.row(int(tws // targets.TWS_STEP) + 1)
+        assert min(a.beat_twa, b.beat_twa) <= t.beat_twa <= max(a.beat_twa, b.beat_twa)
+        z = equilibrium(t.model, tws, t.beat_twa, 0, 1.0, 1.0)
+        assert z is not None and t.beat_eq is not None
+        assert math.hypot(t.beat_eq[0], t.beat_eq[1]) == pytest.approx(math.hypot(z[0], z[1]), rel=0.01)
+        assert abs(t.beat_eq[2] - z[2]) < 0.3 * DEG
+        zr = equilibrium(t.model, tws, 100.0 * DEG, 0, 1.0, 1.0)
+        ze = t.equilibrium_at(100.0 * DEG)
+        assert math.hypot(ze[0], ze[1]) == pytest.approx(math.hypot(zr[0], zr[1]), rel=0.01)
+    # at a row's own wind the targets are the row's
+    r = table.row(12)
+    t = table.at(6.0)
+    assert t.beat_twa == r.beat_twa and np.array_equal(t.polar_rudder, r.polar_rudder)
+
+
+def test_a_changed_yacht_gets_its_own_solved_table():
+    """A yacht other than the shipped one (here the YD-41 with a mainsail hoist 5 % taller) never reads
+    the shipped rows: its rows are solved by the VPP on first use, and they differ."""
+    from importlib import resources
+
+    d = tomllib.loads(resources.files("layline").joinpath("yacht", "data", "yd41.toml").read_text())
+    d["rig"]["p"] *= 1.05
+    y = yacht_from_dict(d)
+    table = targets.table_for(y, "yd41")
+    assert table.digest != targets.yacht_digest(YACHTS["yd41"])
+    assert not table.rows
+    t = table.at(6.2)
+    assert set(table.rows) == {12, 13}
+    shipped = targets.table_for(YACHTS["yd41"], "yd41").at(6.2)
+    assert t.beat_awa != shipped.beat_awa
+    assert not np.array_equal(t.polar_rudder, shipped.polar_rudder)
+
+
+def test_bad_wind_speed_is_refused():
+    table = targets.table_for(YACHTS["yd41"], "yd41")
+    with pytest.raises(ValueError, match="tws = -1.0"):
+        table.at(-1.0)
