@@ -40,7 +40,7 @@ from layline.yacht.dynamics import (
     IY,
     NREC,
     NSTATE,
-    evaluate_inline,
+    evaluate,
 )
 from layline.yacht.sails import instrument_wind
 
@@ -115,7 +115,7 @@ def observe(t, y, cmd, tws, twd, model, rec, obs):
 
     ``rec`` must have length >= NREC (it is overwritten with the forces by component). Allocates nothing.
     """
-    evaluate_inline(y, cmd, tws, twd, model, obs[O_DSTATE:O_DSTATE + NSTATE], rec)
+    evaluate(y, cmd, tws, twd, model, obs[O_DSTATE:O_DSTATE + NSTATE], rec)
     obs[O_T] = t
     obs[O_X] = y[IX]
     obs[O_Y] = y[IY]
