@@ -334,7 +334,8 @@ def advance_fleet(Y, C, OBS, REC, HS, TS, NS, helms, trims, navp, models_t, mode
     """
     nt = len(models_t)
     nb = Y.shape[0]
-    for j in prange(nt):
+    for jj in prange(nt):
+        j = np.int64(jj)  # prange's index is unsigned; the typed lists take a signed one
         models = models_t[j]
         bank = banks_t[j]
         course = courses_t[j]
