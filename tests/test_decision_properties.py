@@ -187,3 +187,13 @@ def test_certainty_equivalent_at_a_vanishing_risk_aversion_is_the_expected_value
     for a in (0.99e-4 / 1.2, 1.01e-4 / 1.2, -0.99e-4 / 1.2):
         direct = -math.log1p(math.fsum(w * np.expm1(-a * x))) / a
         assert expected_utility(m, p, a).scores[0] == pytest.approx(direct, abs=1e-10)
+
+
+def test_default_risk_aversion_of_a_subnormal_spread_is_risk_neutral():
+    """hypothesis found payoffs 0 and 2.2e-309: 1 / spread overflowed to inf and decide_all refused it."""
+    from layline.decision import PayoffMatrix, decide_all, default_risk_aversion
+
+    m = PayoffMatrix(alternatives=("A0", "A1"), outcomes=("S0",), values=np.array([[0.0], [2.22507386e-309]]))
+    assert default_risk_aversion(m) == 0.0
+    text = json.dumps(decide_all(m, [1.0]).to_dict(), allow_nan=False)
+    assert json.loads(text)["matrix"]["alternatives"] == ["A0", "A1"]

@@ -831,9 +831,11 @@ def _canonical(name: str) -> str:
 
 
 def default_risk_aversion(matrix: PayoffMatrix) -> float:
-    """``1 / (max C - min C)``: a risk tolerance equal to the spread of the payoffs (0 if none)."""
+    """``1 / (max C - min C)``: a risk tolerance equal to the spread of the payoffs (0 if none, or if
+    the spread is too small to invert: the payoffs are then equal for every purpose)."""
     spread = float(matrix.values.max() - matrix.values.min())
-    return 1.0 / spread if spread > 0 else 0.0
+    a = 1.0 / spread if spread > 0 else 0.0
+    return a if math.isfinite(a) else 0.0
 
 
 def decide(
