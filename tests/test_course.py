@@ -290,9 +290,13 @@ def test_bearing_and_distance_to_marks_and_lines():
     b, d = bearing_distance(course.model, 1, 0.0, 0.0)  # windward mark straight upwind (east)
     assert (b / DEG, d) == pytest.approx((90.0, 1852.0))
     gx, gy = course.model.wp[2, 7:9]
-    # an easterly: the gate runs north-south, 0.05 nm wide; a gate's target is its nearest point
-    b, d = bearing_distance(course.model, 2, gx + 500.0, gy + 30.0)
+    # an easterly: the gate runs north-south, 0.05 nm wide; a gate's target is its nearest point, but
+    # at least 25 m (at most a quarter of its width) inside its ends, so that a boat passes through it
+    b, d = bearing_distance(course.model, 2, gx + 500.0, gy + 20.0)
     assert (b / DEG, d) == pytest.approx((270.0, 500.0))
     half = 0.025 * 1852.0
+    inner = half - min(25.0, 0.5 * half)  # the aim point's distance from the middle
     b, d = bearing_distance(course.model, 2, gx + 30.0, gy + half + 40.0)  # beyond its north end
-    assert d == pytest.approx(50.0) and b / DEG == pytest.approx(180.0 + math.degrees(math.atan2(30.0, 40.0)))
+    far = half + 40.0 - inner
+    assert d == pytest.approx(math.hypot(30.0, far))
+    assert b / DEG == pytest.approx(180.0 + math.degrees(math.atan2(30.0, far)))

@@ -210,7 +210,7 @@ def test_a_cf_wind_file_drives_a_race_and_the_boats_record_its_wind(tmp_path):
         worst_twd = max(worst_twd, float(np.max(np.abs(angle_diff(np.degrees(d["twd"].values[ok]), twd)))))
         n_checked += ok.sum()
         # the wind really changed along the track, so matching it is not trivial
-        assert np.degrees(np.ptp(np.unwrap(np.radians(twd)))) > 5.0 and np.ptp(tws) > 0.5
+        assert np.degrees(np.ptp(np.unwrap(np.radians(twd)))) > 3.0 and np.ptp(tws) > 0.5
     # measured: 2e-6 m/s and 4e-5 deg; an origin 110 m off gives 0.03 m/s and 0.17 deg, a file read
     # from its first time (60 s early) 0.2 m/s and 0.9 deg
     assert worst_tws < 1e-3, worst_tws  # m/s

@@ -67,6 +67,7 @@ class CourseModel(NamedTuple):
 # compiled geometry
 
 _TWO_PI = 2.0 * math.pi
+LINE_END_MARGIN_M = 25.0  # a boat aims this far inside the ends of a gate or line [m]
 
 
 @njit(cache=True)
@@ -82,7 +83,9 @@ def _compass(dx, dy):
 
 @njit(cache=True)
 def target_point(course, j, x, y):
-    """The point of waypoint j a boat at (x, y) [m] aims at: a mark itself, else the nearest point of AB."""
+    """The point of waypoint j a boat at (x, y) [m] aims at: a mark itself, else the nearest point of AB
+    at least ``LINE_END_MARGIN_M`` inside its ends (at most a quarter of its length): aimed at an end
+    itself, a boat passes outside a gate or a line's end mark as often as inside."""
     w = course.wp
     if course.kind[j] == WP_MARK:
         return w[j, W_PX], w[j, W_PY]
@@ -90,8 +93,10 @@ def target_point(course, j, x, y):
     ay = w[j, W_AY]
     ex = w[j, W_BX] - ax
     ey = w[j, W_BY] - ay
-    u = ((x - ax) * ex + (y - ay) * ey) / (ex * ex + ey * ey)
-    u = min(max(u, 0.0), 1.0)
+    ll = ex * ex + ey * ey
+    u = ((x - ax) * ex + (y - ay) * ey) / ll
+    m = min(LINE_END_MARGIN_M / math.sqrt(ll), 0.25)
+    u = min(max(u, m), 1.0 - m)
     return ax + u * ex, ay + u * ey
 
 

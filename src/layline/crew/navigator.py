@@ -23,7 +23,18 @@ import numpy as np
 from numba import njit
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from layline.course import W_SIDE, WP_MARK, _compass, bearing_distance, target_point
+from layline.course import (
+    W_PX,
+    W_PY,
+    W_RX,
+    W_RY,
+    W_SIDE,
+    WP_MARK,
+    _compass,
+    bearing_distance,
+    target_point,
+    track_line_intersection,
+)
 from layline.crew.helmsman import FIXED_AWA, FIXED_HEADING, FIXED_TWA, HS_MANOEUVRE
 from layline.crew.observation import (
     O_LEG_INDEX,
@@ -45,7 +56,10 @@ from layline.units import DEG, NAUTICAL_MILE, wrap_pi
 
 # leg kinds
 LEG_BEAT, LEG_REACH, LEG_RUN = 0, 1, 2
-NEAR_MARK = 80.0  # within this distance of the next mark the leg is not re-assessed [m]
+CLEAR = 0.2  # the clearance a boat wants to pass a mark by, in rounding offsets
+PINCH = 5.0 * DEG  # the most a boat pinches (or sails low on a run) to fetch a mark it is short of [rad]
+MAX_BEAR_OFF = 30.0 * DEG  # the most a boat bears away (heads up) to pass a mark on its side [rad]
+NEAR_MARK = 150.0  # within this distance of the next mark the leg is not re-assessed [m]
 
 # responses to the overridden event and orders from a Python policy
 RESP_RULE, RESP_TACK_NOW, RESP_DELAY, RESP_IGNORE = 0, 1, 2, 3
@@ -187,6 +201,112 @@ def _leg_kind(rel, tu, td, margin, current):
     return LEG_REACH
 
 
+@njit(cache=True, error_model="numpy")
+def _fetches(rel, tack, theta, beat, margin):
+    """Does a point at ``rel`` [rad] from the wind lie on the lay of ``tack`` (+1 starboard)? Beating, at
+    least ``theta + margin`` off the wind on that tack's side (bear away to it); running, on that side
+    and no further off than ``theta + margin`` (head up to it)."""
+    a = -tack * rel
+    if beat:
+        return a >= theta + margin
+    return 0.0 < a <= theta + margin
+
+
+@njit(cache=True, error_model="numpy")
+def mark_layline(course, j, x, y, twd, s, theta, beat, off, margin, twd_now, a_track):
+    """Tack (beating) or gybe (running) now for mark j, to leave it on its side?
+
+    Only one tack crosses the mark's rounding ray the right way (course.py): the one whose heading
+    moves along d = -side n (n the ray turned 90° anticlockwise): starboard to a windward mark left to
+    port. That tack lays the point P = M + off r on the ray (``off``: the rounding offset); the other
+    tack lays Q = M - 4 off d, beside the mark on the side the right tack comes from, so that it passes
+    well short of the ray (below a windward mark: a tack carries the boat a length or more on along its
+    old heading) before it tacks onto the lay of P. A boat on the right tack leaves it only when it
+    will not clear the mark by CLEAR off and is still short of it by more than 3 off (closer, it
+    pinches: ``mark_bear_off``; then for the lay of Q: the double tack of a boat that will not fetch; judged on the
+    wind of the moment ``twd_now``, not on the navigator's filtered wind). The lays are
+    judged from where the manoeuvre will have carried the boat, 2 ``off`` on along its track. Aimed at the mark
+    itself, the lay passes it on the wrong side as often as on the right one, and the boat has to come
+    back round it.
+    """
+    w = course.wp
+    mx = w[j, W_PX]
+    my = w[j, W_PY]
+    rx = w[j, W_RX]
+    ry = w[j, W_RY]
+    side = w[j, W_SIDE]
+    dx = side * ry  # d = -side * n, n = (-ry, rx)
+    dy = -side * rx
+    o = -s  # the tack after the manoeuvre
+    ho = twd - o * theta  # its heading
+    # where the manoeuvre will have carried the boat: on along its track by about a length and a half
+    hc = twd_now - s * a_track
+    xa = x + 2.0 * off * math.sin(hc)
+    ya = y + 2.0 * off * math.cos(hc)
+    px = mx + off * rx
+    py = my + off * ry
+    rel_p = wrap_pi(_compass(px - xa, py - ya) - twd)
+    if math.sin(ho) * dx + math.cos(ho) * dy > 0.0:
+        return _fetches(rel_p, o, theta, beat, margin)
+    # does it fetch, at its sailing angle in the wind of the moment: does its track cross the ray at
+    # least CLEAR off beyond the mark?
+    sa, lam, _, _ = track_line_intersection(mx, my, math.atan2(rx, ry), x, y, twd_now - s * theta)
+    if sa > 0.0 and lam >= CLEAR * off:
+        return False
+    up = (x - mx) * math.sin(twd) + (y - my) * math.cos(twd)  # how far upwind of the mark
+    if (beat and up >= 0.0) or (not beat and up <= 0.0):
+        return False
+    if (x - mx) * (x - mx) + (y - my) * (y - my) < 9.0 * off * off:
+        return False  # too close for a double tack: it pinches and shoots the mark
+    rel_q = wrap_pi(_compass(mx - 4.0 * off * dx - xa, my - 4.0 * off * dy - ya) - twd)
+    return _fetches(rel_q, o, theta, beat, margin)
+
+
+@njit(cache=True, error_model="numpy")
+def mark_bear_off(course, j, x, y, twd, s, a_track, beat, off):
+    """The angle [rad] to bear away (beating, > 0) or head up (running, < 0) near waypoint j: for a gate
+    or a line, to sail no higher (lower) than its aim point once the boat has overstood it; for a mark
+    (see ``mark_layline``): on the tack that rounds it, to sail no higher (lower) than the point P on its ray
+    when the boat has overstood it; on the other tack, to pass the mark on its side through the point
+    E = M - off d instead of crossing the ray the wrong way (there it tacks or gybes round the mark as
+    soon as the other tack lays P). 0 when the track already does, or past the mark. ``twd``: the wind
+    of the moment, ``a_track``: the track's angle off it."""
+    w = course.wp
+    if course.kind[j] != WP_MARK:  # a gate or a line: steer for its aim point once overstood
+        ax, ay = target_point(course, j, x, y)
+        extra = -s * wrap_pi(_compass(ax - x, ay - y) - twd) - a_track
+        if (beat and extra <= 0.0) or (not beat and extra >= 0.0):
+            return 0.0
+        return min(max(extra, -MAX_BEAR_OFF), MAX_BEAR_OFF)
+    mx = w[j, W_PX]
+    my = w[j, W_PY]
+    rx = w[j, W_RX]
+    ry = w[j, W_RY]
+    side = w[j, W_SIDE]
+    dx = side * ry
+    dy = -side * rx
+    h = twd - s * a_track  # the track's direction
+    if math.sin(h) * dx + math.cos(h) * dy > 0.0:  # the tack that rounds it
+        extra = -s * wrap_pi(_compass(mx + off * rx - x, my + off * ry - y) - twd) - a_track
+        if (beat and extra < 0.0) or (not beat and extra > 0.0):
+            # short of P: pinch (beating; bear away running) by up to PINCH to clear the mark by CLEAR off
+            extra = -s * wrap_pi(_compass(mx + CLEAR * off * rx - x, my + CLEAR * off * ry - y) - twd) - a_track
+            if beat:
+                return max(min(extra, 0.0), -PINCH)
+            return min(max(extra, 0.0), PINCH)
+        return min(max(extra, -MAX_BEAR_OFF), MAX_BEAR_OFF)
+    else:
+        up = (x - mx) * math.sin(twd) + (y - my) * math.cos(twd)
+        if (beat and up >= 0.0) or (not beat and up <= 0.0):
+            return 0.0
+        ax = mx - off * dx
+        ay = my - off * dy
+    extra = -s * wrap_pi(_compass(ax - x, ay - y) - twd) - a_track
+    if (beat and extra <= 0.0) or (not beat and extra >= 0.0):
+        return 0.0
+    return min(max(extra, -MAX_BEAR_OFF), MAX_BEAR_OFF)
+
+
 # why a tack or gybe was called (the value logged with it)
 WHY_LEG, WHY_HEADER, WHY_LAYLINE, WHY_CORRIDOR, WHY_ORDER = 0.0, 1.0, 2.0, 3.0, 4.0
 
@@ -274,7 +394,11 @@ def nav_step(ns, np_, hs, obs, course, target_wp, dt, ev):
         ns[NS_TWD_REF] = twd_f
         ns[NS_HEADER_SINCE] = -1.0
     elif dist < NEAR_MARK:
-        kind = int(ns[NS_LEG_KIND])  # approaching the mark the bearing swings: keep the leg as it is
+        # approaching the mark the bearing swings: keep the leg as it is, but a reach to a mark that has
+        # come to lie closer to the wind than the beating angle is a beat
+        kind = int(ns[NS_LEG_KIND])
+        if kind == LEG_REACH and abs(rel) < tu:
+            kind = LEG_BEAT
     else:
         kind = _leg_kind(rel, tu, td, np_[P_LEG_MARGIN], int(ns[NS_LEG_KIND]))
     changed = new_leg or kind != int(ns[NS_LEG_KIND])
@@ -363,20 +487,25 @@ def nav_step(ns, np_, hs, obs, course, target_wp, dt, ev):
                 return DEC_LEG
             begin_manoeuvre(ns, np_, obs, EV_TACK if kind == LEG_BEAT else EV_GYBE, ev, WHY_LEG)
         return DEC_NONE
-    # keep the target on the current tack (e.g. after the helmsman finished a manoeuvre)
-    if not manoeuvring:
-        ns[NS_TARGET] = s * awa_t
+    # keep the target on the current tack (e.g. after the helmsman finished a manoeuvre); close to a mark
+    # on the tack that cannot round it, bear away (head up) to pass it on its side
+    if not manoeuvring or (hs[HS_MANOEUVRE] == 0.0 and _sgn(ns[NS_TARGET]) == s):  # settled on its tack
+        extra = 0.0
+        if dist < NEAR_MARK:
+            extra = mark_bear_off(course, j, obs[O_X], obs[O_Y], twd, s, abs(obs[O_TWA_TRACK]), kind == LEG_BEAT,
+                                  0.5 * np_[P_ROUND_OFFSET])
+        ns[NS_TARGET] = s * (awa_t + extra)
     # a scheduled (delayed) tack
     if ns[NS_SCHEDULED] >= 0.0 and t >= ns[NS_SCHEDULED] and not manoeuvring:
         return _manoeuvre(ns, np_, obs, kind, ev, WHY_ORDER)
     if not can_tack:
         return DEC_NONE
-    # laylines (with the overstand margin)
-    if kind == LEG_BEAT:
-        lay = s * rel >= theta + np_[P_OVERSTAND]
+    # laylines (with the overstand margin); to a mark, the lays that leave it on its side
+    if course.kind[j] == WP_MARK:
+        lay = mark_layline(course, j, obs[O_X], obs[O_Y], twd_f, s, theta, kind == LEG_BEAT,
+                           0.5 * np_[P_ROUND_OFFSET], np_[P_OVERSTAND], twd, abs(obs[O_TWA_TRACK]))
     else:
-        sr = s * rel
-        lay = 0.0 < sr <= theta + np_[P_OVERSTAND]
+        lay = _fetches(rel, -s, theta, kind == LEG_BEAT, np_[P_OVERSTAND])
     if lay:
         ev[0] = EV_LAYLINE
         ev[1] = s

@@ -1,0 +1,136 @@
+"""The navigator at marks: lays that leave a mark on its side, no loops round marks and gates.
+
+A windward mark left to port is rounded by crossing its ray (straight upwind of it) from east to west:
+only starboard tack does that, so starboard lays a point P just upwind of the mark, port tack passes
+below the mark before it tacks, and a boat that will not fetch double-tacks early or pinches late.
+"""
+
+import math
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from layline import results, scenario
+from layline.course import build_course
+from layline.crew.navigator import mark_bear_off, mark_layline
+from layline.units import DEG
+
+DATA = Path(__file__).parent / "data"
+OFF = 18.0  # the lays' offset (half the acc-v5's rounding offset of 1.5 LOA) [m]
+THETA = 37.0 * DEG  # the beating angle (track) [rad]
+
+
+def _one_mark_course(rounding="port"):
+    # start 0.5 nm south of a mark at the origin, finish back at the start: the mark's ray points north
+    return build_course({"kind": "marks", "twd_deg": 0.0,
+                         "start": {"a_nm": [-0.05, -0.5], "b_nm": [0.05, -0.5]},
+                         "marks": [{"x_nm": 0.0, "y_nm": 0.0, "rounding": rounding}],
+                         "finish": {"a_nm": [-0.05, -0.45], "b_nm": [0.05, -0.45]}}).model
+
+
+def _on_track(px, py, heading, back):
+    """A point ``back`` metres behind (px, py) on a track of ``heading`` [rad]."""
+    return px - back * math.sin(heading), py - back * math.cos(heading)
+
+
+def _lay(cm, x, y, s, twd=0.0):
+    return mark_layline(cm, 1, x, y, twd, s, THETA, True, OFF, 0.0, twd, THETA)
+
+
+def test_the_ray_of_a_windward_mark_points_upwind():
+    cm = _one_mark_course()
+    assert cm.wp[1, 5:7] == pytest.approx([0.0, 1.0])
+
+
+def test_starboard_on_the_lay_of_p_stands_on_and_port_tacks_onto_it():
+    cm = _one_mark_course()
+    stbd = -THETA  # starboard tack's track in a northerly
+    # a starboard boat 300 m down its lay to P = (0, OFF): it stands on
+    x, y = _on_track(0.0, OFF, stbd, 300.0)
+    assert not _lay(cm, x, y, +1.0)
+    # a port-tack boat (heading 37°) that, a tack later (2 OFF on), is just past the starboard lay of P
+    x, y = _on_track(0.0, OFF, stbd, 300.0)
+    x, y = _on_track(x, y, THETA, 2.0 * OFF - 2.0)
+    assert _lay(cm, x, y, -1.0)
+    # the same boat 60 m short of that point: not yet
+    x2, y2 = _on_track(x, y, THETA, 60.0)
+    assert not _lay(cm, x2, y2, -1.0)
+
+
+def test_a_starboard_boat_that_will_not_fetch_double_tacks_early_or_pinches_late():
+    cm = _one_mark_course()
+    stbd = -THETA
+    # its track passes 25 m below the mark: well away, it tacks onto port once port lays Q (72 m east of
+    # the mark) from where the tack will have carried it
+    below = _on_track(0.0, -25.0, stbd, 1.0)
+    calls = []
+    for back in np.arange(400.0, 0.0, -5.0):
+        x, y = _on_track(*below, stbd, back)
+        calls.append((back, _lay(cm, x, y, +1.0)))
+    first = next(b for b, c in calls if c)
+    assert 3.0 * OFF < first < 250.0
+    # within 3 OFF of the mark it does not tack but pinches (bears away by a negative angle, at most 5°)
+    x, y = _on_track(0.0, -3.0, stbd, 40.0)
+    assert not _lay(cm, x, y, +1.0)
+    extra = mark_bear_off(cm, 1, x, y, 0.0, +1.0, THETA, True, OFF)
+    assert -5.0 * DEG - 1e-12 <= extra < 0.0
+
+
+def test_port_tack_heading_for_the_wrong_side_bears_away_and_starboard_overstood_bears_away_to_p():
+    cm = _one_mark_course()
+    # port tack aimed straight at the mark would pass it on its west side: bear away to pass east of it
+    x, y = _on_track(0.0, 0.0, THETA, 100.0)
+    extra = mark_bear_off(cm, 1, x, y, 0.0, -1.0, THETA, True, OFF)
+    assert 0.0 < extra <= 30.0 * DEG
+    aim = THETA + extra  # the track after bearing away crosses the mark's latitude OFF east of it
+    assert x - y * math.tan(aim) == pytest.approx(OFF, abs=1.0)
+    # starboard overstood by 10°: bear away by about that to P
+    x, y = _on_track(0.0, OFF, -(THETA + 10.0 * DEG), 120.0)
+    extra = mark_bear_off(cm, 1, x, y, 0.0, +1.0, THETA, True, OFF)
+    assert extra == pytest.approx(10.0 * DEG, abs=0.5 * DEG)
+    # a starboard-rounding mark swaps the tacks: now port lays P and starboard stands off
+    cm_s = _one_mark_course("starboard")
+    x, y = _on_track(0.0, OFF, THETA, 300.0)
+    assert not mark_layline(cm_s, 1, x, y, 0.0, -1.0, THETA, True, OFF, 0.0, 0.0, THETA)
+
+
+def _race(rounding, leeward, seed, twd, amp):
+    d = tomllib.loads((DATA / "small_race.toml").read_text())
+    d["simulation"].update(seed=seed, duration_s=2400.0)
+    d["wind"] = {"tws_kn": 12.0, "twd_deg": twd,
+                 "components": [{"kind": "oscillating", "amplitude_deg": amp, "period_s": 300.0}]}
+    d["course"] = {"kind": "windward_leeward", "leg_nm": 0.3, "laps": 2, "rounding": rounding, "leeward": leeward}
+    d["boats"] = [{"name": "A", "yacht": "acc-v5", "strategy": "tack_on_headers"},
+                  {"name": "B", "yacht": "acc-v5", "strategy": "layline", "start": {"tack": "port"}},
+                  {"name": "C", "yacht": "acc-v5", "strategy": {"kind": "corridor", "corridor_nm": 0.05}}]
+    race = scenario.build(scenario.scenario_from_dict(d, text=""))
+    return results.to_dataset(race.run(), race)
+
+
+@pytest.mark.parametrize("rounding,leeward,seed,twd,amp", [
+    ("port", "gate", 7, 0.0, 5.0), ("port", "mark", 11, -20.0, 3.0), ("port", "mark", 9, 180.0, 6.0),
+    ("starboard", "gate", 3, 40.0, 8.0), ("starboard", "mark", 5, 90.0, 10.0), ("starboard", "mark", 3, 40.0, 8.0),
+])
+def test_every_boat_rounds_every_mark_without_a_loop(rounding, leeward, seed, twd, amp):
+    """Two laps of a short windward-leeward in an oscillating breeze, three strategies: every boat
+    finishes, and from entering 150 m of a mark or gate to rounding it no boat takes more than 120 s or
+    turns through more than 270° in all (a tack and the rounding; a loop round the mark is 360° more)."""
+    ds = _race(rounding, leeward, seed, twd, amp)
+    assert list(ds["status"].values[0]) == ["finished"] * 3
+    d = ds.isel(run=0)
+    t = d["time"].values
+    for b in range(3):
+        sel = (ds["event_boat"].values == b) & (ds["event_kind"].values == "rounding")
+        assert sel.sum() == 3  # windward, leeward, windward
+        h = np.unwrap(d["heading"].values[b])
+        x, y = d["x"].values[b], d["y"].values[b]
+        for tr, j in zip(ds["event_time"].values[sel], ds["event_value"].values[sel].astype(int)):
+            mx, my = ds["course_px"].values[j], ds["course_py"].values[j]
+            i1 = int(np.searchsorted(t, tr))
+            far = np.nonzero(np.hypot(x[:i1] - mx, y[:i1] - my) > 150.0)[0]
+            i0 = int(far[-1])
+            turned = np.degrees(np.sum(np.abs(np.diff(h[i0:i1 + 1]))))
+            assert t[i1] - t[i0] <= 120.0, (b, j, t[i1] - t[i0])
+            assert turned <= 270.0, (b, j, turned)
