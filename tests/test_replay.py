@@ -307,3 +307,11 @@ def test_missing_bundle_is_a_layline_error_naming_the_build(monkeypatch, tmp_pat
         write_html(data, tmp_path / "race.html")
     assert "make install" in str(err.value)
     assert not (tmp_path / "race.html").exists()
+
+
+def test_a_heading_that_rounds_to_360_is_written_as_0():
+    """Found by the default race's replay: 359.97° rounded to one decimal is 360.0, outside [0, 360)."""
+    t = np.arange(4.0)
+    d = replay_data_from_arrays(t, np.zeros(4), np.zeros(4), np.array([359.97, 359.94, -0.02, 720.04]),
+                                np.zeros(4), max_rate_hz=None)
+    assert d["boats"][0]["heading_deg"] == [0.0, 359.9, 0.0, 0.0]

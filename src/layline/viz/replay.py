@@ -303,7 +303,8 @@ def replay_data_from_arrays(
         for k, a in required.items():
             vals = a[i, idx]
             if k == "heading_deg":
-                vals = np.mod(vals, 360.0)
+                # wrapped after the rounding too: 359.96 rounds to 360.0, which is 0.0
+                vals = np.mod(np.round(np.mod(vals, 360.0), _DECIMALS[k]), 360.0)
             b[k] = _rounded(vals, _DECIMALS[k], k, where, True)
         for k, a in optional.items():
             b[k] = _rounded(a[i, idx], _DECIMALS[k], k, where, False)
