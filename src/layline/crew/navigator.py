@@ -74,6 +74,7 @@ EVENT_NAMES = ("start", "rounding", "tack", "gybe", "layline", "shift", "finish"
                "out_of_time", "decision", "recovered", "aborted")
 TACK_TIMEOUT = 45.0  # a tack or gybe still turning after this is called off [s]
 MIN_MANOEUVRE_S = 5.0  # a tack or gybe is not over before this [s]
+RECOVERY_MAX_S = 60.0  # a tack or gybe is over after this, back to speed or not [s]
 
 # parameter slots (NavParams rows, radians and seconds)
 (P_AWA_UP, P_AWA_DOWN, P_TWA_UP, P_TWA_DOWN, P_HEADER, P_REACT, P_MIN_TACK, P_RECOVER, P_OVERSTAND,
@@ -253,13 +254,14 @@ def mark_layline(course, j, x, y, twd, s, theta, beat, off, margin, twd_now, a_t
     sa, lam, _, _ = track_line_intersection(mx, my, math.atan2(rx, ry), x, y, twd_now - s * theta)
     if sa > 0.0 and lam >= CLEAR * off:
         return False
-    up = (x - mx) * math.sin(twd) + (y - my) * math.cos(twd)  # how far upwind of the mark
-    if (beat and up >= 0.0) or (not beat and up <= 0.0):
-        return False
     if (x - mx) * (x - mx) + (y - my) * (y - my) < 9.0 * off * off:
         return False  # too close for a double tack: it pinches and shoots the mark
     rel_q = wrap_pi(_compass(mx - 4.0 * off * dx - xa, my - 4.0 * off * dy - ya) - twd)
-    return _fetches(rel_q, o, theta, beat, margin)
+    if not _fetches(rel_q, o, theta, beat, margin):
+        return False
+    # and only if the other tack, from there, does not run into the ray or the mark (late, it would)
+    sa, lam, _, _ = track_line_intersection(mx, my, math.atan2(rx, ry), xa, ya, ho)
+    return not (sa > 0.0 and lam > -off)
 
 
 @njit(cache=True, error_model="numpy")
@@ -412,8 +414,10 @@ def nav_step(ns, np_, hs, obs, course, target_wp, dt, ev):
         ev[0] = EV_ABORTED
         manoeuvring = False
     # recovery from a tack: the helmsman has finished turning and the speed is back
+    # (or, at the latest, RECOVERY_MAX_S after it began: a gybe that ends on a beat, say, never gets back
+    # to its running speed)
     if (manoeuvring and hs[HS_MANOEUVRE] == 0.0 and t - ns[NS_LAST_TACK] >= MIN_MANOEUVRE_S
-            and obs[O_SPEED] >= np_[P_RECOVER] * ns[NS_PRE_SPEED]):
+            and (obs[O_SPEED] >= np_[P_RECOVER] * ns[NS_PRE_SPEED] or t - ns[NS_LAST_TACK] >= RECOVERY_MAX_S)):
         ns[NS_IN_TACK] = 0.0
         ev[0] = EV_RECOVERED
         manoeuvring = False
@@ -514,7 +518,7 @@ def nav_step(ns, np_, hs, obs, course, target_wp, dt, ev):
             return DEC_LAYLINE
         return _manoeuvre(ns, np_, obs, kind, ev, WHY_LAYLINE)
     # corridor: do not sail further from the rhumb line than the corridor allows
-    if np_[P_CORRIDOR] > 0.0 and kind == LEG_BEAT:
+    if np_[P_CORRIDOR] > 0.0 and kind == LEG_BEAT and dist >= NEAR_MARK:  # near the mark its lays rule
         dx = px - ns[NS_LEG_START_X]
         dy = py - ns[NS_LEG_START_Y]
         ln = math.sqrt(dx * dx + dy * dy)
