@@ -42,9 +42,8 @@ def test_yd41_polar_against_winvpp(yd41_polar):
     err = (yd41_polar.speed_kn() / WINVPP_KN - 1.0) * 100.0
     grid = err[1:6, 1:]  # TWS 4-8 m/s, TWA 52-135 deg
     assert np.median(np.abs(grid)) <= 3.0, np.round(grid, 1)
-    # 39 of the 40 points within +-8 %; the worst (light-air reaching, TWS 4 m/s, TWA 75 deg, -8.06 %) within 9 %
-    assert np.sum(np.abs(grid) > 8.0) <= 1, np.round(grid, 1)
-    assert np.all(np.abs(grid) <= 9.0), np.round(grid, 1)
+    # every point within +-8 % (the worst, light-air reaching at TWS 4 m/s, TWA 75 deg, is -7.2 %)
+    assert np.all(np.abs(grid) <= 8.0), np.round(grid, 1)
 
 
 def test_yd41_best_beat_vmg_against_winvpp(yd41_polar):

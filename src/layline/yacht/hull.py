@@ -15,6 +15,7 @@ import math
 
 import numpy as np
 from numba import njit
+from scipy.interpolate import CubicSpline
 
 from layline.units import DEG, NU_WATER, RHO_WATER, G
 from layline.yacht.tables import spline_eval
@@ -163,15 +164,25 @@ N_TABLE_ROWS = 30
 TABLE_COLS = 201
 
 
-def _interp_table_rows(fn_grid: np.ndarray, fn_tab: np.ndarray, values: np.ndarray) -> np.ndarray:
-    """Linear in Fn between table rows, zero at Fn = 0, linear extrapolation above the top row."""
-    x = np.concatenate(([0.0], fn_tab))
-    y = np.concatenate(([0.0], values))
-    out = np.interp(fn_grid, x, y)
+def _spline_fn(fn_grid: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """A DSYHS regression's values y at its tabulated Fn x on the grid, clipped to >= 0.
+
+    A cubic spline (not-a-knot) through the rows up to the top row, as GVPP interpolates the DSYHS
+    regressions (vpp_Rrh.m, vpp_RrhH.m, vpp_Rrk.m: MATLAB interp1 'spline'; physics.md §4); linear
+    extrapolation beyond the top row with the slope of the last two rows (GVPP 'linear', 'extrap').
+    Piecewise-linear interpolation would put slope jumps into R(Fn) at every row (x2.4 at Fn 0.35 for
+    the YD-41's Series-4 R_rh), and a VPP's best upwind speed sits on such a jump.
+    """
+    out = CubicSpline(x, y, bc_type="not-a-knot")(np.minimum(fn_grid, x[-1]))
     hi = fn_grid > x[-1]
     slope = (y[-1] - y[-2]) / (x[-1] - x[-2])
     out[hi] = y[-1] + slope * (fn_grid[hi] - x[-1])
     return np.maximum(out, 0.0)
+
+
+def _interp_table_rows(fn_grid: np.ndarray, fn_tab: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """Cubic spline in Fn through the table rows and zero at Fn = 0, linear extrapolation above the top row."""
+    return _spline_fn(fn_grid, np.concatenate(([0.0], fn_tab)), np.concatenate(([0.0], values)))
 
 
 def upright_residuary(method, lwl, bwl, tc, vol_c, cp, cm, lcb, lcf, aw, sc) -> tuple[np.ndarray, np.ndarray]:
@@ -229,13 +240,11 @@ def residuary_tables(
     lcb_pct = (0.5 - lcb) * 100.0
     ut = np.array([1.0, lwl / bwl, bwl / tc, (bwl / tc) ** 2, lcb_pct, lcb_pct**2])
     drr = 1e-3 * (_DRRH_1998[:, 1:] @ ut)
-    # below Fn 0.25 fade to zero, beyond 0.55 hold the last value's trend (linear)
-    x = np.concatenate(([0.0, 0.2], _DRRH_1998[:, 0]))
-    y = np.concatenate(([0.0, 0.0], drr)) * w_c
-    d_rh = np.interp(fn, x, y)
-    hi = fn > x[-1]
-    d_rh[hi] = y[-1] + (y[-1] - y[-2]) / (x[-1] - x[-2]) * (fn[hi] - x[-1])
-    d_rh = np.maximum(d_rh, 0.0)
+    # zero up to Fn 0.2 (rows of zeros at Fn 0.10, 0.15, 0.20 as in GVPP vpp_RrhH.m), beyond 0.55 the last
+    # rows' trend (linear)
+    x = np.concatenate(([0.0, 0.1, 0.15, 0.2], _DRRH_1998[:, 0]))
+    y = np.concatenate(([0.0, 0.0, 0.0, 0.0], drr)) * w_c
+    d_rh = _spline_fn(fn, x, y)
     # Keel residuary resistance (physics.md §4.4), A2 term in the (Tc+Zcbk)/nabla_k^(1/3) reading
     if keel_vol > 0:
         kt = np.array([1.0, t_total / bwl, (tc + keel_zcb) / keel_vol ** (1 / 3), vol_c / keel_vol])
