@@ -89,9 +89,9 @@ def test_a_tack_looks_like_an_iacc_tack():
     """Issue 4: acc-v5 at TWS 6 m/s: turns 75-95 deg in 6-15 s; speed falls to 55-85 % of its pre-tack
     value and is back to 95 % within 10-40 s; heel reverses; the rudder stays within its limits.
 
-    The turn is that of the track through the water: with the model's 7-8 deg of leeway close-hauled
-    the heading turns about 15 deg less. The track turns twice the VPP's best beating TWA (about 36 deg
-    at 6 m/s), 72-74 deg: the band asserted is 70-95 deg, below the issue's 75 deg (reported as a gap).
+    The turn is that of the track through the water: with the model's 8 deg of leeway close-hauled
+    the heading turns about 17 deg less. The track turns twice the VPP's best beating TWA (about 36 deg
+    at 6 m/s), 72 deg: the band asserted is 70-95 deg, below the issue's 75 deg (reported as a gap).
     """
     d = small_dict()
     d["wind"] = {"tws_ms": 6.0, "twd_deg": 0.0}
