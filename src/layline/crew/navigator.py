@@ -215,20 +215,18 @@ def _fetches(rel, tack, theta, beat, margin):
 
 @njit(cache=True, error_model="numpy")
 def mark_layline(course, j, x, y, twd, s, theta, beat, off, margin, twd_now, a_track):
-    """Tack (beating) or gybe (running) now for mark j, to leave it on its side?
+    """Tack (beating) or gybe (running) now for mark j, to leave it on its side? (docs/crew.md)
 
     Only one tack crosses the mark's rounding ray the right way (course.py): the one whose heading
-    moves along d = -side n (n the ray turned 90° anticlockwise): starboard to a windward mark left to
-    port. That tack lays the point P = M + off r on the ray (``off``: the rounding offset); the other
-    tack lays Q = M - 4 off d, beside the mark on the side the right tack comes from, so that it passes
-    well short of the ray (below a windward mark: a tack carries the boat a length or more on along its
-    old heading) before it tacks onto the lay of P. A boat on the right tack leaves it only when it
-    will not clear the mark by CLEAR off and is still short of it by more than 3 off (closer, it
-    pinches: ``mark_bear_off``; then for the lay of Q: the double tack of a boat that will not fetch; judged on the
-    wind of the moment ``twd_now``, not on the navigator's filtered wind). The lays are
-    judged from where the manoeuvre will have carried the boat, 2 ``off`` on along its track. Aimed at the mark
-    itself, the lay passes it on the wrong side as often as on the right one, and the boat has to come
-    back round it.
+    moves along d = -side n (n the ray turned 90° anticlockwise), starboard to a windward mark left to
+    port. That tack lays P = M + off r, a point on the ray; the other tack tacks onto that lay. A boat on
+    the rounding tack that will not fetch (its track at ``theta`` in the wind of the moment ``twd_now``
+    crosses the ray less than CLEAR off beyond the mark) double-tacks while it is more than 3 off away:
+    onto the other tack once that tack lays Q = M - 4 off d (beside the mark, on the side the rounding
+    tack comes from) and, from there, clears the ray and the mark; closer, it pinches
+    (``mark_bear_off``). Lays are judged from where the manoeuvre will have carried the boat: 2 off on
+    along its track (``a_track`` off the wind). Aimed at the mark itself, a lay passes it on the wrong
+    side as often as on the right one, and the boat has to come back round it.
     """
     w = course.wp
     mx = w[j, W_PX]
@@ -266,13 +264,12 @@ def mark_layline(course, j, x, y, twd, s, theta, beat, off, margin, twd_now, a_t
 
 @njit(cache=True, error_model="numpy")
 def mark_bear_off(course, j, x, y, twd, s, a_track, beat, off):
-    """The angle [rad] to bear away (beating, > 0) or head up (running, < 0) near waypoint j: for a gate
-    or a line, to sail no higher (lower) than its aim point once the boat has overstood it; for a mark
-    (see ``mark_layline``): on the tack that rounds it, to sail no higher (lower) than the point P on its ray
-    when the boat has overstood it; on the other tack, to pass the mark on its side through the point
-    E = M - off d instead of crossing the ray the wrong way (there it tacks or gybes round the mark as
-    soon as the other tack lays P). 0 when the track already does, or past the mark. ``twd``: the wind
-    of the moment, ``a_track``: the track's angle off it."""
+    """The angle [rad] to bear away (> 0 beating) or head up (< 0 running) near waypoint j. A gate or a
+    line: to steer for its aim point once overstood. A mark (``mark_layline``): on the tack that rounds
+    it, to steer for P once overstood, or to pinch by up to PINCH to clear the mark when short; on the
+    other tack, short of the mark, to pass it on its side through E = M - off d instead of crossing the
+    ray the wrong way (it tacks round the mark as soon as the rounding tack lays P). 0 when the track
+    already does. ``twd``: the wind of the moment; ``a_track``: the track's angle off it."""
     w = course.wp
     if course.kind[j] != WP_MARK:  # a gate or a line: steer for its aim point once overstood
         ax, ay = target_point(course, j, x, y)
@@ -292,18 +289,17 @@ def mark_bear_off(course, j, x, y, twd, s, a_track, beat, off):
         extra = -s * wrap_pi(_compass(mx + off * rx - x, my + off * ry - y) - twd) - a_track
         if (beat and extra < 0.0) or (not beat and extra > 0.0):
             # short of P: pinch (beating; bear away running) by up to PINCH to clear the mark by CLEAR off
-            extra = -s * wrap_pi(_compass(mx + CLEAR * off * rx - x, my + CLEAR * off * ry - y) - twd) - a_track
+            cx = mx + CLEAR * off * rx
+            cy = my + CLEAR * off * ry
+            extra = -s * wrap_pi(_compass(cx - x, cy - y) - twd) - a_track
             if beat:
                 return max(min(extra, 0.0), -PINCH)
             return min(max(extra, 0.0), PINCH)
         return min(max(extra, -MAX_BEAR_OFF), MAX_BEAR_OFF)
-    else:
-        up = (x - mx) * math.sin(twd) + (y - my) * math.cos(twd)
-        if (beat and up >= 0.0) or (not beat and up <= 0.0):
-            return 0.0
-        ax = mx - off * dx
-        ay = my - off * dy
-    extra = -s * wrap_pi(_compass(ax - x, ay - y) - twd) - a_track
+    up = (x - mx) * math.sin(twd) + (y - my) * math.cos(twd)
+    if (beat and up >= 0.0) or (not beat and up <= 0.0):
+        return 0.0  # past the mark
+    extra = -s * wrap_pi(_compass(mx - off * dx - x, my - off * dy - y) - twd) - a_track
     if (beat and extra <= 0.0) or (not beat and extra >= 0.0):
         return 0.0
     return min(max(extra, -MAX_BEAR_OFF), MAX_BEAR_OFF)
