@@ -96,12 +96,13 @@ def test_port_tack_heading_for_the_wrong_side_bears_away_and_starboard_overstood
     assert not mark_layline(cm_s, 1, x, y, 0.0, -1.0, THETA, True, OFF, 0.0, 0.0, THETA)
 
 
-def _race(rounding, leeward, seed, twd, amp):
+def _race(rounding, leeward, seed, twd, amp, course=None):
     d = tomllib.loads((DATA / "small_race.toml").read_text())
     d["simulation"].update(seed=seed, duration_s=2400.0)
     d["wind"] = {"tws_kn": 12.0, "twd_deg": twd,
                  "components": [{"kind": "oscillating", "amplitude_deg": amp, "period_s": 300.0}]}
-    d["course"] = {"kind": "windward_leeward", "leg_nm": 0.3, "laps": 2, "rounding": rounding, "leeward": leeward}
+    d["course"] = course or {"kind": "windward_leeward", "leg_nm": 0.3, "laps": 2, "rounding": rounding,
+                             "leeward": leeward}
     d["boats"] = [{"name": "A", "yacht": "acc-v5", "strategy": "tack_on_headers"},
                   {"name": "B", "yacht": "acc-v5", "strategy": "layline", "start": {"tack": "port"}},
                   {"name": "C", "yacht": "acc-v5", "strategy": {"kind": "corridor", "corridor_nm": 0.05}}]
@@ -117,13 +118,28 @@ def test_every_boat_rounds_every_mark_without_a_loop(rounding, leeward, seed, tw
     """Two laps of a short windward-leeward in an oscillating breeze, three strategies: every boat
     finishes, and from entering 150 m of a mark or gate to rounding it no boat takes more than 120 s or
     turns through more than 270° in all (a tack and the rounding; a loop round the mark is 360° more)."""
-    ds = _race(rounding, leeward, seed, twd, amp)
+    _assert_clean_roundings(_race(rounding, leeward, seed, twd, amp), n_marks=3, max_turn=270.0)
+
+
+@pytest.mark.parametrize("rounding,seed,twd,amp,angle", [
+    ("port", 22, 250.0, 7.0, 60.0), ("starboard", 24, -60.0, 9.0, 60.0), ("starboard", 22, 250.0, 7.0, 45.0),
+])
+def test_every_boat_rounds_a_triangle_without_a_loop(rounding, seed, twd, amp, angle):
+    """A short triangle (windward and wing marks, reaches either side of the wing mark, finish at the
+    leeward mark, seed Fig. 4):
+    every boat finishes; a rounding turns through at most 300° from 150 m out (the wing mark's turn is
+    larger than a windward-leeward's, and a gybe may precede it)."""
+    course = {"kind": "triangle", "leg_nm": 0.3, "laps": 1, "rounding": rounding, "reach_angle_deg": angle}
+    _assert_clean_roundings(_race(rounding, "mark", seed, twd, amp, course), n_marks=2, max_turn=300.0)
+
+
+def _assert_clean_roundings(ds, n_marks, max_turn):
     assert list(ds["status"].values[0]) == ["finished"] * 3
     d = ds.isel(run=0)
     t = d["time"].values
     for b in range(3):
         sel = (ds["event_boat"].values == b) & (ds["event_kind"].values == "rounding")
-        assert sel.sum() == 3  # windward, leeward, windward
+        assert sel.sum() == n_marks
         h = np.unwrap(d["heading"].values[b])
         x, y = d["x"].values[b], d["y"].values[b]
         for tr, j in zip(ds["event_time"].values[sel], ds["event_value"].values[sel].astype(int)):
@@ -133,4 +149,4 @@ def test_every_boat_rounds_every_mark_without_a_loop(rounding, leeward, seed, tw
             i0 = int(far[-1])
             turned = np.degrees(np.sum(np.abs(np.diff(h[i0:i1 + 1]))))
             assert t[i1] - t[i0] <= 120.0, (b, j, t[i1] - t[i0])
-            assert turned <= 270.0, (b, j, turned)
+            assert turned <= max_turn, (b, j, turned)
