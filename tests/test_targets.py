@@ -48,6 +48,22 @@ def test_a_built_in_race_needs_no_vpp(monkeypatch):
     assert len(race.boats) == 6
 
 
+def test_building_the_default_race_loads_no_vpp_function():
+    """In a fresh process, building the default race neither compiles nor loads any of the VPP's compiled
+    functions (each would cost seconds on a cold numba cache)."""
+    import subprocess
+    import sys
+
+    code = ("import warnings; warnings.simplefilter('ignore')\n"
+            "from layline import scenario, vpp\n"
+            "scenario.build(scenario.default())\n"
+            "from numba.core.registry import CPUDispatcher\n"
+            "used = [n for n, f in vars(vpp).items() if isinstance(f, CPUDispatcher) and f.signatures]\n"
+            "print(used)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=600)
+    assert out.stdout.strip() == "[]", out.stdout
+
+
 def test_interpolated_targets_are_close_to_the_vpp_between_rows():
     """Between two rows the interpolated start equilibrium is within 1 % of speed and 0.3 deg of heel of
     the VPP's own equilibrium at that wind and angle, and the angles lie between the rows' angles."""
