@@ -300,3 +300,22 @@ def test_bearing_and_distance_to_marks_and_lines():
     far = half + 40.0 - inner
     assert d == pytest.approx(math.hypot(30.0, far))
     assert b / DEG == pytest.approx(180.0 + math.degrees(math.atan2(30.0, far)))
+
+
+def test_a_finish_crossed_backwards_first_finishes_at_the_next_crossing_from_the_course_side():
+    """RRS Definitions, Finish: a boat finishes when it crosses the finishing line from the course side;
+    having crossed it the other way before (round one end, back through it) owes nothing. A gate or a
+    mark still keeps the debt (the string rule)."""
+    course = course_from_waypoints(
+        [("line", (-50.0, 0.0), (50.0, 0.0), "start"), ("line", (-50.0, 300.0), (50.0, 300.0), "finish")]
+    )
+    # round the finish line's east end to its far side, back through it (the wrong way), then through it
+    track = [(0.0, 250.0), (80.0, 290.0), (80.0, 320.0), (0.0, 320.0), (0.0, 280.0), (10.0, 310.0)]
+    t, debt, ev = sail(course, track, target=1)
+    assert (t, debt) == (2, 0) and [e[0] for e in ev] == [4]
+    gate = course_from_waypoints(
+        [("line", (-50.0, 0.0), (50.0, 0.0), "start"), ("gate", (-50.0, 300.0), (50.0, 300.0), "gate"),
+         ("line", (-50.0, 600.0), (50.0, 600.0), "finish")]
+    )
+    t, debt, ev = sail(gate, track, target=1)
+    assert (t, debt, ev) == (1, 0, [])  # through the gate the wrong way, then back: paid off, not passed

@@ -15,7 +15,8 @@ h = (P - M) . n with n = r turned 90° anticlockwise, and h <= 0 counts as the s
 an anticlockwise crossing. A step's segment P0 -> P1 crosses anticlockwise when h0 <= 0 < h1 and
 clockwise when h0 > 0 >= h1, at the fraction f = h0 / (h0 - h1), provided the crossing point is on
 the ray (not behind the mark). So a track that only touches the ray and goes back (grazing) does not
-count, and a wrong-way crossing adds to the debt a later right-way crossing pays off. Lines and gates:
+count, and a wrong-way crossing adds to the debt a later right-way crossing pays off (not at the finish
+line: a boat finishes when it crosses it from the course side, RRS Definitions). Lines and gates:
 crossing the segment AB in the direction of the course, the same half-open rule with n the line's
 normal pointing along the course. One step may pass several waypoints (``advance`` goes on along the
 rest of the segment), and ``frac`` of the last passing gives the interpolated time t0 + frac * dt.
@@ -165,8 +166,9 @@ def advance(course, target, debt, x0, y0, x1, y1):
     """Progress along the course over one step's segment. Returns (target, debt, passed, frac).
 
     target: index of the next waypoint to pass (== n: finished); debt: wrong-way passings of it still
-    to undo. passed: how many waypoints the segment passed (it may pass several); frac: the fraction
-    of the segment at the last passing (-1.0 if none), for the interpolated time t0 + frac * dt.
+    to undo (never for the finish line). passed: how many waypoints the segment passed (it may pass
+    several); frac: the fraction of the segment at the last passing (-1.0 if none), for the
+    interpolated time t0 + frac * dt.
     """
     n = course.kind.shape[0]
     passed = 0
@@ -180,7 +182,11 @@ def advance(course, target, debt, x0, y0, x1, y1):
             break
         fa = f0 + f * (1.0 - f0)
         if sense < 0:
-            debt += 1
+            # a wrong-way passing must be undone (the string rule), except at the finish line: a boat
+            # finishes when it crosses it from the course side (RRS, Definitions: Finish), whatever it
+            # did before
+            if not (target == n - 1 and course.kind[target] == WP_LINE):
+                debt += 1
             break
         if debt > 0:
             debt -= 1
