@@ -45,9 +45,14 @@ def test_small_race_finishes_and_rounds_every_mark(small_race):
 
 
 @pytest.mark.slow
-def test_default_race_every_boat_finishes_round_every_mark():
-    """Issue 4: the default race (six acc-v5, two laps, oscillating and gusty) finishes with every boat."""
+@pytest.mark.parametrize("seed", [None, 3, 6])
+def test_default_race_every_boat_finishes_round_every_mark(seed):
+    """Issue 4: the default race (six acc-v5, two laps, oscillating and gusty) finishes with every boat;
+    with the embedded seed and with two others (3 and 6 once left a boat circling the leeward gate or the
+    finish line)."""
     sc = scenario.default()
+    if seed is not None:
+        sc = sc.model_copy(update={"simulation": sc.simulation.model_copy(update={"seed": seed})})
     race = scenario.build(sc)
     out = race.run()
     assert all(s == ST_FINISHED for s in out.status), [STATUS_NAMES[s] for s in out.status]

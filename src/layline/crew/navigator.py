@@ -271,12 +271,17 @@ def mark_bear_off(course, j, x, y, twd, s, a_track, beat, off):
     ray the wrong way (it tacks round the mark as soon as the rounding tack lays P). 0 when the track
     already does. ``twd``: the wind of the moment; ``a_track``: the track's angle off it."""
     w = course.wp
-    if course.kind[j] != WP_MARK:  # a gate or a line: steer for its aim point once overstood
+    if course.kind[j] != WP_MARK:  # a gate or a line: steer for its aim point
         ax, ay = target_point(course, j, x, y)
-        extra = -s * wrap_pi(_compass(ax - x, ay - y) - twd) - a_track
-        if (beat and extra <= 0.0) or (not beat and extra >= 0.0):
-            return 0.0
-        return min(max(extra, -MAX_BEAR_OFF), MAX_BEAR_OFF)
+        a_aim = -s * wrap_pi(_compass(ax - x, ay - y) - twd)  # its angle off the wind on this tack's side
+        if a_aim < 0.0:
+            # on the other tack's side: beating, the tack rule takes it; running, sail as deep as dead
+            # downwind until the gybe rule does
+            return 0.0 if beat else min(math.pi - a_track, MAX_BEAR_OFF)
+        extra = a_aim - a_track
+        if beat:  # overstood: bear away for it; short: pinch a little
+            return min(max(extra, -PINCH), MAX_BEAR_OFF)
+        return min(max(extra, -MAX_BEAR_OFF), MAX_BEAR_OFF)  # running: head up or sail deeper for it
     mx = w[j, W_PX]
     my = w[j, W_PY]
     rx = w[j, W_RX]
@@ -288,13 +293,14 @@ def mark_bear_off(course, j, x, y, twd, s, a_track, beat, off):
     if math.sin(h) * dx + math.cos(h) * dy > 0.0:  # the tack that rounds it
         extra = -s * wrap_pi(_compass(mx + off * rx - x, my + off * ry - y) - twd) - a_track
         if (beat and extra < 0.0) or (not beat and extra > 0.0):
-            # short of P: pinch (beating; bear away running) by up to PINCH to clear the mark by CLEAR off
+            # short of P: pinch by up to PINCH (running: sail deeper, by up to MAX_BEAR_OFF) to clear the
+            # mark by CLEAR off
             cx = mx + CLEAR * off * rx
             cy = my + CLEAR * off * ry
             extra = -s * wrap_pi(_compass(cx - x, cy - y) - twd) - a_track
             if beat:
                 return max(min(extra, 0.0), -PINCH)
-            return min(max(extra, 0.0), PINCH)
+            return min(max(extra, 0.0), MAX_BEAR_OFF, math.pi - a_track)
         return min(max(extra, -MAX_BEAR_OFF), MAX_BEAR_OFF)
     up = (x - mx) * math.sin(twd) + (y - my) * math.cos(twd)
     if (beat and up >= 0.0) or (not beat and up <= 0.0):
@@ -506,6 +512,8 @@ def nav_step(ns, np_, hs, obs, course, target_wp, dt, ev):
                            0.5 * np_[P_ROUND_OFFSET], np_[P_OVERSTAND], twd, abs(obs[O_TWA_TRACK]))
     else:
         lay = _fetches(rel, -s, theta, kind == LEG_BEAT, np_[P_OVERSTAND])
+        if kind == LEG_RUN and dist < NEAR_MARK and s * rel > 0.0:
+            lay = True  # close to a gate or line that lies across dead downwind: gybe for it
     if lay:
         ev[0] = EV_LAYLINE
         ev[1] = s
