@@ -228,18 +228,7 @@ def decide_cmd(
         typer.echo(json.dumps(report.to_dict(), indent=2, allow_nan=False))
         return
 
-    table = Table(title=f"payoff matrix {escape(m.name)}")
-    table.add_column("alternative")
-    for o in m.outcomes:
-        table.add_column(escape(o), justify="right")
-    for i, a in enumerate(m.alternatives):
-        cells = [f"{v:.4g}" for v in m.values[i]]
-        if m.stderr is not None:
-            cells = [f"{c} ± {s:.2g}" for c, s in zip(cells, m.stderr[i], strict=True)]
-        table.add_row(escape(a), *cells)
-    if report.probabilities is not None:
-        table.add_row("[dim]P[/dim]", *(f"{v:g}" for v in report.probabilities))
-    console.print(table)
+    console.print(_payoff_table(m, report.probabilities, title=f"payoff matrix {m.name}"))
 
     for name, res in report.results.items():
         t = Table(title=escape(res.title))
@@ -347,12 +336,12 @@ def sweep_cmd(
     console.print(f"results written to {output / 'results.nc'}", markup=False)
 
 
-def _payoff_table(m, probabilities):
+def _payoff_table(m, probabilities, title: str | None = None):
     """A rich table of a payoff matrix (± standard errors, probabilities)."""
     from rich.markup import escape
     from rich.table import Table
 
-    t = Table(title=escape(m.name))
+    t = Table(title=escape(m.name if title is None else title))
     t.add_column("alternative")
     for o in m.outcomes:
         t.add_column(escape(o), justify="right")

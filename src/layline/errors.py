@@ -1,5 +1,8 @@
 """The error classes of layline: every user-facing failure is one of these."""
 
+import tomllib
+from pathlib import Path
+
 
 class LaylineError(Exception):
     """Base class of every error layline raises on purpose."""
@@ -40,3 +43,21 @@ def field_error(field: str, value: object, expected: str, where: str = "") -> Co
     """Build the standard message: ``[where: ]field = value: expected ...``."""
     prefix = f"{where}: " if where else ""
     return ConfigError(f"{prefix}{field} = {value!r}: expected {expected}")
+
+
+def parse_toml(text: str, where: str) -> dict:
+    """TOML text as a dict; a syntax error is one ConfigError line: ``where: not valid TOML: ...``."""
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{where}: not valid TOML: {exc}") from None
+
+
+def read_toml(path: str | Path, field: str) -> tuple[dict, str]:
+    """A TOML file's (data, text); a missing file (``field = path: no such file``) or bad TOML is one
+    ConfigError line."""
+    p = Path(path)
+    if not p.is_file():
+        raise ConfigError(f"{field} = {str(p)!r}: no such file")
+    text = p.read_text(encoding="utf-8")
+    return parse_toml(text, str(p)), text

@@ -39,7 +39,6 @@ import json
 import logging
 import math
 import os
-import tomllib
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from itertools import product
@@ -60,7 +59,7 @@ from layline.decision import (
     payoff_dmg,
     reference_dmg,
 )
-from layline.errors import ConfigError, validation_message
+from layline.errors import ConfigError, parse_toml, read_toml, validation_message
 from layline.race import STATUS_NAMES, V_TARGET
 from layline.race import run as race_run
 from layline.wind import build_bank, build_wind, parse_wind
@@ -295,10 +294,7 @@ def experiment_from_dict(
             bp = Path(base_dir) / bp
         if not bp.is_file():
             raise ConfigError(f"{where}: base = {exp.base!r}: no such scenario file ({bp})")
-        try:
-            base = tomllib.loads(bp.read_text(encoding="utf-8"))
-        except tomllib.TOMLDecodeError as exc:
-            raise ConfigError(f"{where}: base = {str(bp)!r}: not valid TOML: {exc}") from None
+        base = parse_toml(bp.read_text(encoding="utf-8"), f"{where}: base = {str(bp)!r}")
     else:
         base = copy.deepcopy(exp.base)
     exp = exp.model_copy(update={"base_scenario": base, "text": text})
@@ -339,15 +335,8 @@ def _validate_variant(d: dict, where: str) -> None:
 
 def load_experiment(path: str | Path) -> Experiment:
     """Read and validate an experiment TOML file."""
-    p = Path(path)
-    if not p.is_file():
-        raise ConfigError(f"experiment = {str(p)!r}: no such file")
-    text = p.read_text(encoding="utf-8")
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{p}: not valid TOML: {exc}") from None
-    return experiment_from_dict(data, where=str(p), base_dir=p.parent, text=text)
+    data, text = read_toml(path, "experiment")
+    return experiment_from_dict(data, where=str(path), base_dir=Path(path).parent, text=text)
 
 
 def _t_end(exp: Experiment, sc: scn.Scenario) -> float:

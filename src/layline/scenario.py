@@ -27,7 +27,7 @@ from layline.course import Course, build_course, parse_course
 from layline.crew.helmsman import build_helm, helm_settings
 from layline.crew.navigator import StrategySettings, build_nav, strategy_settings
 from layline.crew.trimmer import build_trim, trim_settings
-from layline.errors import ConfigError, field_error, validation_message
+from layline.errors import ConfigError, field_error, read_toml, validation_message
 from layline.race import BoatEntry, RaceOutput, run
 from layline.targets import Targets, table_for
 from layline.units import DEG, KNOT, wrap_pi
@@ -130,15 +130,8 @@ def scenario_from_dict(data: dict, where: str = "scenario", text: str = "") -> S
 
 def load(path: str | Path) -> Scenario:
     """Read and validate a scenario TOML file."""
-    p = Path(path)
-    if not p.is_file():
-        raise ConfigError(f"scenario = {str(p)!r}: no such file")
-    text = p.read_text(encoding="utf-8")
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{p}: not valid TOML: {exc}") from None
-    return scenario_from_dict(data, where=str(p), text=text)
+    data, text = read_toml(path, "scenario")
+    return scenario_from_dict(data, where=str(path), text=text)
 
 
 def default_text() -> str:

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import logging
 import math
-import tomllib
 import warnings
 from importlib import resources
 from pathlib import Path
@@ -19,7 +18,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
-from layline.errors import ConfigError, validation_message
+from layline.errors import ConfigError, parse_toml, validation_message
 
 log = logging.getLogger(__name__)
 
@@ -260,11 +259,7 @@ def builtin_names() -> list[str]:
 def load_yacht(name_or_path: str | Path) -> Yacht:
     """Load a built-in yacht by name (``yd41``, ``acc-v5``) or a TOML file by path."""
     text, where = _read_yacht_text(name_or_path)
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{where}: not valid TOML: {exc}") from None
-    return yacht_from_dict(data, where)
+    return yacht_from_dict(parse_toml(text, where), where)
 
 
 def _read_yacht_text(name_or_path: str | Path) -> tuple[str, str]:
