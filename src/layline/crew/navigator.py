@@ -214,6 +214,17 @@ def _fetches(rel, tack, theta, beat, margin):
 
 
 @njit(cache=True, error_model="numpy")
+def _mark_frame(course, j):
+    """Mark j's position M, its rounding ray r and the direction d = -side n (n: r turned 90°
+    anticlockwise) along which the tack that rounds it moves: (mx, my, rx, ry, dx, dy)."""
+    w = course.wp
+    rx = w[j, W_RX]
+    ry = w[j, W_RY]
+    side = w[j, W_SIDE]
+    return w[j, W_PX], w[j, W_PY], rx, ry, side * ry, -side * rx
+
+
+@njit(cache=True, error_model="numpy")
 def mark_layline(course, j, x, y, twd, s, theta, beat, off, margin, twd_now, a_track):
     """Tack (beating) or gybe (running) now for mark j, to leave it on its side? (docs/crew.md)
 
@@ -228,14 +239,7 @@ def mark_layline(course, j, x, y, twd, s, theta, beat, off, margin, twd_now, a_t
     along its track (``a_track`` off the wind). Aimed at the mark itself, a lay passes it on the wrong
     side as often as on the right one, and the boat has to come back round it.
     """
-    w = course.wp
-    mx = w[j, W_PX]
-    my = w[j, W_PY]
-    rx = w[j, W_RX]
-    ry = w[j, W_RY]
-    side = w[j, W_SIDE]
-    dx = side * ry  # d = -side * n, n = (-ry, rx)
-    dy = -side * rx
+    mx, my, rx, ry, dx, dy = _mark_frame(course, j)
     o = -s  # the tack after the manoeuvre
     ho = twd - o * theta  # its heading
     # where the manoeuvre will have carried the boat: on along its track by about a length and a half
@@ -270,7 +274,6 @@ def mark_bear_off(course, j, x, y, twd, s, a_track, beat, off):
     other tack, short of the mark, to pass it on its side through E = M - off d instead of crossing the
     ray the wrong way (it tacks round the mark as soon as the rounding tack lays P). 0 when the track
     already does. ``twd``: the wind of the moment; ``a_track``: the track's angle off it."""
-    w = course.wp
     if course.kind[j] != WP_MARK:  # a gate or a line: steer for its aim point
         ax, ay = target_point(course, j, x, y)
         a_aim = -s * wrap_pi(_compass(ax - x, ay - y) - twd)  # its angle off the wind on this tack's side
@@ -282,13 +285,7 @@ def mark_bear_off(course, j, x, y, twd, s, a_track, beat, off):
         if beat:  # overstood: bear away for it; short: pinch a little
             return min(max(extra, -PINCH), MAX_BEAR_OFF)
         return min(max(extra, -MAX_BEAR_OFF), MAX_BEAR_OFF)  # running: head up or sail deeper for it
-    mx = w[j, W_PX]
-    my = w[j, W_PY]
-    rx = w[j, W_RX]
-    ry = w[j, W_RY]
-    side = w[j, W_SIDE]
-    dx = side * ry
-    dy = -side * rx
+    mx, my, rx, ry, dx, dy = _mark_frame(course, j)
     h = twd - s * a_track  # the track's direction
     if math.sin(h) * dx + math.cos(h) * dy > 0.0:  # the tack that rounds it
         extra = -s * wrap_pi(_compass(mx + off * rx - x, my + off * ry - y) - twd) - a_track
