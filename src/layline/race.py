@@ -156,7 +156,7 @@ def _record(traj, b, slot, y, obs, cmd, tws, twd, rec):
     traj[b, V_FLAT + 4, slot] = obs[O_AWA_INST]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def _crew_tick(b, s, dt, helm_every, trim_every, at_helm, at_trim, y, c, obs, rec, hs, ts, ns, np_, helm, trim,
                model, bank, k, course, tg, ev_t, ev_kind, ev_val, ev_n, evbuf, nav_skip):
     """Observation, navigator, helmsman and trimmer of boat b before step s; returns a pending decision."""
@@ -196,17 +196,20 @@ def _put(A, b, row):
         A[b, i] = row[i]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def _advance_boat(b, Y, C, OBS, REC, HS, TS, NS, helms, trims, navp, models, model_idx, bank, wind_idx, course,
-                  TG, DEBT, STATUS, T_FINISH, STEP, PENDING, NAV_SKIP, dt, step_end, n_steps, helm_every,
-                  trim_every, record_every, traj, ev_t, ev_kind, ev_val, ev_n):
+                  TG, DEBT, STATUS, T_FINISH, STEP, PENDING, NAV_SKIP, clock, traj, log):
     """Boat b from its step STEP[b] up to step_end (the body of ``advance_fleet``).
 
     The boat's rows are copied into arrays of its own for the span and written back at the end: views
     of the fleet's shared arrays would cost an atomic reference count on the shared array at every use,
     and on several threads those counts fight over one cache line (the fleet ran slower on two threads
-    than on one).
+    than on one). ``clock`` is (dt, step_end, n_steps, helm_every, trim_every, record_every) and ``log``
+    the event log (ev_t, ev_kind, ev_val, ev_n): a call of more than 30 arguments is compiled by CPython
+    as a call with *args, which numba cannot inline.
     """
+    dt, step_end, n_steps, helm_every, trim_every, record_every = clock
+    ev_t, ev_kind, ev_val, ev_n = log
     model = models[model_idx[b]]
     helm = helms[b]
     trim = trims[b]
@@ -334,6 +337,8 @@ def advance_fleet(Y, C, OBS, REC, HS, TS, NS, helms, trims, navp, models_t, mode
     """
     nt = len(models_t)
     nb = Y.shape[0]
+    clock = (dt, step_end, n_steps, helm_every, trim_every, record_every)
+    log = (ev_t, ev_kind, ev_val, ev_n)
     for jj in prange(nt):
         j = np.int64(jj)  # prange's index is unsigned; the typed lists take a signed one
         models = models_t[j]
@@ -343,8 +348,7 @@ def advance_fleet(Y, C, OBS, REC, HS, TS, NS, helms, trims, navp, models_t, mode
             if STATUS[b] != ST_RACING or PENDING[b] != DEC_NONE:
                 continue
             _advance_boat(b, Y, C, OBS, REC, HS, TS, NS, helms, trims, navp, models, model_idx, bank,
-                          wind_idx, course, TG, DEBT, STATUS, T_FINISH, STEP, PENDING, NAV_SKIP, dt, step_end,
-                          n_steps, helm_every, trim_every, record_every, traj, ev_t, ev_kind, ev_val, ev_n)
+                          wind_idx, course, TG, DEBT, STATUS, T_FINISH, STEP, PENDING, NAV_SKIP, clock, traj, log)
 
 
 @njit(cache=True, error_model="numpy")
@@ -352,12 +356,13 @@ def advance_serial(Y, C, OBS, REC, HS, TS, NS, helms, trims, navp, models, model
                    TG, DEBT, STATUS, T_FINISH, STEP, PENDING, NAV_SKIP, dt, step_end, n_steps, helm_every,
                    trim_every, record_every, traj, ev_t, ev_kind, ev_val, ev_n):
     """``advance_fleet`` on one thread (small fleets: no thread start-up, a cheaper first compile)."""
+    clock = (dt, step_end, n_steps, helm_every, trim_every, record_every)
+    log = (ev_t, ev_kind, ev_val, ev_n)
     for b in range(Y.shape[0]):
         if STATUS[b] != ST_RACING or PENDING[b] != DEC_NONE:
             continue
         _advance_boat(b, Y, C, OBS, REC, HS, TS, NS, helms, trims, navp, models, model_idx, bank, wind_idx,
-                      course, TG, DEBT, STATUS, T_FINISH, STEP, PENDING, NAV_SKIP, dt, step_end, n_steps,
-                      helm_every, trim_every, record_every, traj, ev_t, ev_kind, ev_val, ev_n)
+                      course, TG, DEBT, STATUS, T_FINISH, STEP, PENDING, NAV_SKIP, clock, traj, log)
 
 
 PARALLEL_MIN_BOATS = 16  # fleets at least this large are advanced on all threads
