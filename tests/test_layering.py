@@ -21,6 +21,7 @@ LAYERS = {
     "course": 1,
     "crew": 2,
     "race": 3,
+    "precompile": 3,
     "vpp": 3,
     "scenario": 4,
     "targets": 4,

@@ -7,6 +7,7 @@ code 2, never a traceback.
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 
@@ -270,6 +271,9 @@ def casestudy_cmd(
     ),
 ) -> None:
     """The seed paper's case study (§6): tack, do not tack or delay on a 10° header; payoffs and criteria."""
+    from layline import precompile
+
+    precompile.start()  # on a cold compile cache a second process compiles the crew meanwhile
     import time as _time
 
     from rich.markup import escape
@@ -502,6 +506,10 @@ def race(
     """Sail a race: a fleet of yachts and crews round the course; writes DIR/results.nc."""
     import time as _time
 
+    from layline import precompile
+
+    precompile.start()  # on a cold compile cache a second process compiles the crew meanwhile
+
     from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
     from layline import scenario as scn
@@ -550,7 +558,16 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _entry() -> None:
-    sys.exit(main())
+    from layline import precompile
+
+    code = main()
+    precompile.stop()
+    # end without the interpreter's teardown: freeing the modules numba compiled took 0.4 s of a cold
+    # ``layline race``. Every file a command writes is closed when it returns (a sweep closes its dask
+    # cluster); the streams are flushed here.
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
 
 
 if __name__ == "__main__":

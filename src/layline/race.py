@@ -506,6 +506,12 @@ def run(
     else:
         kernel = advance_serial
         shared = (model_list, bank, course)
+    from layline import precompile
+
+    if precompile.running():  # a cold start with a second process compiling the crew (layline.precompile)
+        precompile.compile_parent_parts(Y[0].copy(), C[0].copy(), OBS[0].copy(), REC[0].copy(), models[0], course,
+                                        traj)
+        precompile.wait()
     step_end = 0
     while True:
         step_end = min(step_end + chunk, n_steps + 1)

@@ -1,0 +1,144 @@
+"""A second process compiles half of the race kernel while the first builds the race (a cold start).
+
+numba compiles one function at a time per process (a global compiler lock), and on an empty cache
+``layline race`` spends most of its time compiling. On a machine with a spare core the CLI therefore
+starts ``python -m layline.precompile`` first thing: the child compiles the crew (``nav_step``,
+``helm_step``, ``trim_step``) and one RK4 step of a boat (``race._rk4_boat``, the force model inlined)
+for the argument types every race passes them, and writes them to the shared cache. Meanwhile the
+parent builds the race (which compiles the wind sampler and the force model) and compiles the
+observation and the course events (``compile_parent_parts``); then it waits for the child and
+compiles the kernel itself, which finds the child's functions in the cache.
+
+Nothing here changes a result: a function the child has not compiled in time, or compiled for other
+types, is compiled by the parent as it would have been anyway. ``LAYLINE_PRECOMPILE=0`` turns the
+child off.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import warnings
+from pathlib import Path
+
+# this module imports neither numpy nor numba at the top: the CLI starts the child before it imports them
+CHILD_TIMEOUT_S = 120.0  # the parent stops waiting for (and kills) a child that takes longer
+# the child's products in the cache (numba names an index file module.qualname-line.pyXY.nbi); layline's
+# cache directory is named by a digest of its sources (layline/__init__.py), so one found there is fresh
+CHILD_PRODUCTS = ("race._rk4_boat-*", "navigator.nav_step-*")
+_child: subprocess.Popen | None = None
+
+
+def _sig(*args) -> tuple:
+    from numba import typeof
+
+    return tuple(typeof(a) for a in args)
+
+
+def _child_parts():
+    """The child's dispatchers, each with arguments of the types the race kernel calls it with."""
+    import numpy as np
+
+    from layline import race
+    from layline.course import build_course
+    from layline.crew.helmsman import build_helm, new_helm_state
+    from layline.crew.navigator import build_nav, new_nav_state, strategy_settings
+    from layline.crew.observation import new_observation
+    from layline.crew.trimmer import build_trim, new_trim_state
+    from layline.wind.field import build_bank, build_wind
+    from layline.yacht import dynamics as dyn
+    from layline.yacht.model import build_model
+    from layline.yacht.params import load_yacht
+
+    hs, ts, ns, obs = new_helm_state(), new_trim_state(), new_nav_state(), new_observation()
+    y, c = dyn.new_state(), dyn.new_command()
+    course = build_course({"kind": "windward_leeward", "leg_nm": 1.0}).model
+    model = build_model(load_yacht("acc-v5"))
+    bank = build_bank([build_wind({"kind": "steady", "tws_ms": 6.0, "twd_deg": 0.0})])
+    rec0 = np.zeros(dyn.NREC)[:0]
+    return [
+        (race.nav_step, (ns, build_nav(strategy_settings(None)), hs, obs, course, np.int64(1), 0.2, np.zeros(4))),
+        (race.helm_step, (hs, build_helm(), obs, 0.2, 1.0, 1.0)),
+        (race.trim_step, (ts, build_trim(), obs, 0.5, c)),
+        (race._rk4_boat, (y, c, np.zeros((5, dyn.NSTATE)), bank, np.int64(0), model, rec0, 0.0, 0.05, True, True,
+                          6.0, 0.0)),
+    ]
+
+
+def compile_child_parts() -> None:
+    """Compile the child's share of the kernel into the cache (the body of ``python -m layline.precompile``)."""
+    for disp, args in _child_parts():
+        disp.compile(_sig(*args))
+
+
+def cold() -> bool:
+    """Whether the child's share of the kernel is missing from layline's compile cache."""
+    cache = os.environ.get("NUMBA_CACHE_DIR")
+    if not cache:  # numba's default cache places: do not guess, start no child
+        return False
+    root = Path(cache)
+    tag = f"py{sys.version_info.major}{sys.version_info.minor}"
+    return any(next(root.glob(f"*/{pat}.{tag}.nbi"), None) is None for pat in CHILD_PRODUCTS)
+
+
+def start() -> bool:
+    """Start the child if the cache is cold, a second core is there and it is not turned off."""
+    global _child
+    if _child is not None or os.environ.get("LAYLINE_PRECOMPILE", "1") == "0" or (os.cpu_count() or 1) < 2:
+        return False
+    if not cold():
+        return False
+    try:
+        _child = subprocess.Popen([sys.executable, "-m", "layline.precompile"], stdin=subprocess.DEVNULL,
+                                  stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=dict(os.environ))
+    except OSError:
+        _child = None
+        return False
+    return True
+
+
+def running() -> bool:
+    """Whether a child was started and has not been waited for."""
+    return _child is not None
+
+
+def wait() -> int | None:
+    """Wait for the child (at most ``CHILD_TIMEOUT_S``); its exit code, or None if none was started."""
+    global _child
+    if _child is None:
+        return None
+    child, _child = _child, None
+    try:
+        return child.wait(timeout=CHILD_TIMEOUT_S)
+    except subprocess.TimeoutExpired:
+        child.kill()
+        child.wait()
+        return None
+
+
+def stop() -> None:
+    """End a child that is still running (the parent stopped before it needed it, on a bad scenario say)."""
+    global _child
+    if _child is not None:
+        child, _child = _child, None
+        if child.poll() is None:
+            child.kill()
+        child.wait()
+
+
+def compile_parent_parts(y, c, obs, rec, model, course, traj) -> None:
+    """While the child works: compile the observation, the course events and the record for these types."""
+    import numpy as np
+
+    from layline import race
+
+    b = np.int64(0)
+    race.observe.compile(_sig(0.0, y, c, 6.0, 0.0, model, rec, obs))
+    race.advance.compile(_sig(course, b, b, 0.0, 0.0, 0.0, 0.0))
+    race._record.compile(_sig(traj, b, b, y, obs, c, 6.0, 0.0, rec))
+
+
+if __name__ == "__main__":
+    warnings.simplefilter("ignore")
+    compile_child_parts()
