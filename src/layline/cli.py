@@ -271,10 +271,11 @@ def casestudy_cmd(
     ),
 ) -> None:
     """The seed paper's case study (§6): tack, do not tack or delay on a 10° header; payoffs and criteria."""
+    import time as _time
+
     from layline import precompile
 
     precompile.start()  # on a cold compile cache a second process compiles the crew meanwhile
-    import time as _time
 
     from rich.markup import escape
     from rich.table import Table
