@@ -1,10 +1,11 @@
 """Benchmark of boats that interact: the cost of wind shadow as a ratio to the same fleet sailing alone.
 
 Prints one JSON object as its last line: ``fleet20_interact_ratio`` (per boat-step time of a 20-boat
-windward-leeward race with wind shadow over the same race without it, both warm, in one run, on the same
-threads), ``fleet200_interact_ratio`` (200 boats on a 3 nm start line and a beat: the neighbour grid keeps
-the cost near linear), their absolute per boat-step times in microseconds, and how many neighbours a boat
-had within reach on average. ``--quick`` sails shorter races.
+windward-leeward race with wind shadow and the racing rules over the same race with neither, both warm, in
+one run, on the same threads), ``fleet200_interact_ratio`` (200 boats on a 3 nm start line and a beat: the
+neighbour grids keep the cost near linear), the same with wind shadow alone (``*_shadow_ratio``), the
+absolute per boat-step times in microseconds, and how many boats felt a wake at the end. ``--quick`` sails
+shorter races.
 """
 
 from __future__ import annotations
@@ -22,19 +23,19 @@ from layline.kernel.lockstep import D_SRC
 WIND = {"tws_ms": 6.0, "twd_deg": 0.0}
 
 
-def _race(n: int, duration: float, shadow: bool, course: dict):
+def _race(n: int, duration: float, shadow: bool, course: dict, rules: bool = False):
     boats = [{"name": f"B{i:03d}", "yacht": "acc-v5", "strategy": "tack_on_headers",
               "start": {"behind_line_m": 30.0 + 50.0 * (i % 2)}} for i in range(n)]
     d = {"name": f"fleet{n}", "simulation": {"dt_s": 0.05, "duration_s": duration, "record_interval_s": 5.0,
                                              "seed": 3},
-         "wind": WIND, "course": course, "boats": boats, "interaction": {"wind_shadow": shadow}}
+         "wind": WIND, "course": course, "boats": boats, "interaction": {"wind_shadow": shadow, "rules": rules}}
     return scenario.build(scenario.scenario_from_dict(d))
 
 
 def per_boat_step_us(n: int, duration: float, course: dict, repeat: int = 2) -> dict:
     out = {}
-    for shadow in (False, True):
-        race = _race(n, duration, shadow, course)
+    for key, shadow, rules in (("off", False, False), ("shadow", True, False), ("both", True, True)):
+        race = _race(n, duration, shadow, course, rules)
         race.run()  # compile and warm
         best = float("inf")
         for _ in range(repeat):
@@ -43,12 +44,10 @@ def per_boat_step_us(n: int, duration: float, course: dict, repeat: int = 2) -> 
             res = r.sail()
             best = min(best, time.perf_counter() - t0)
         steps = float(np.sum(res.end_time / race.dt))
-        out[shadow] = best / steps * 1e6
+        out[key] = best / steps * 1e6
         if shadow:
-            src = r.state.DIST[:, D_SRC]
-            out["disturbed_at_end"] = int(np.sum(src >= 0))
-    return {"off_us": out[False], "on_us": out[True], "ratio": out[True] / out[False],
-            "disturbed_at_end": out["disturbed_at_end"]}
+            out[f"{key}_disturbed"] = int(np.sum(r.state.DIST[:, D_SRC] >= 0))
+    return out
 
 
 def main(argv=None) -> None:
@@ -61,13 +60,13 @@ def main(argv=None) -> None:
     f20 = per_boat_step_us(20, dur20, {"kind": "windward_leeward", "leg_nm": 0.6, "start_line_nm": 0.3})
     f200 = per_boat_step_us(200, dur200, {"kind": "upwind_beat", "leg_nm": 2.0, "start_line_nm": 3.0})
     print(json.dumps({
-        "fleet20_interact_ratio": round(f20["ratio"], 3),
-        "fleet20_off_us_per_boat_step": round(f20["off_us"], 3),
-        "fleet20_on_us_per_boat_step": round(f20["on_us"], 3),
-        "fleet200_interact_ratio": round(f200["ratio"], 3),
-        "fleet200_off_us_per_boat_step": round(f200["off_us"], 3),
-        "fleet200_on_us_per_boat_step": round(f200["on_us"], 3),
-        "fleet200_boats_disturbed_at_end": f200["disturbed_at_end"],
+        "fleet20_interact_ratio": round(f20["both"] / f20["off"], 3),
+        "fleet20_shadow_ratio": round(f20["shadow"] / f20["off"], 3),
+        "fleet20_us_per_boat_step": {k: round(f20[k], 3) for k in ("off", "shadow", "both")},
+        "fleet200_interact_ratio": round(f200["both"] / f200["off"], 3),
+        "fleet200_shadow_ratio": round(f200["shadow"] / f200["off"], 3),
+        "fleet200_us_per_boat_step": {k: round(f200[k], 3) for k in ("off", "shadow", "both")},
+        "fleet200_boats_disturbed_at_end": f200["both_disturbed"],
         "quick": args.quick,
     }))
 

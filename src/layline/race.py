@@ -100,7 +100,7 @@ class Interaction:
     wind_shadow: bool = False
     rules: bool = False  # the racing rules: keeping clear, contact, incidents and penalties (docs/rules.md)
     penalty: str = "two_turns"  # what a breach costs: "two_turns", "one_turn" or "none" (logged only)
-    every: int = 4
+    every: int = 10  # 0.5 s at the default 0.05 s step (docs/model.md §14.6: converged to 0.01 % VMG)
 
     @property
     def on(self) -> bool:

@@ -120,7 +120,7 @@ class InteractionSpec(_Model):
     wind_shadow: bool = False  # each rig's wake disturbs the wind of the boats in it
     rules: bool = False  # the racing rules (RRS Part 2): crews keep clear, incidents are judged (docs/rules.md)
     penalty: Literal["two_turns", "one_turn", "none"] = "two_turns"  # what a breach costs (RRS 44.2)
-    every_s: float = Field(default=0.2, gt=0.0, le=2.0)  # how often the interaction is evaluated [s]
+    every_s: float = Field(default=0.5, gt=0.0, le=2.0)  # how often the interaction is evaluated [s]
 
 
 class Scenario(_Model):

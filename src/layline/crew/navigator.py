@@ -819,7 +819,15 @@ def rules_step(ns, np_, obs, kind, can_tack, manoeuvring, ev):
     policy ("crossing")."""
     t = obs[O_T]
     hdg = obs[O_HEADING]
-    # penalty turns (rule 44.2): once well clear of other boats, turns in one direction until done
+    # penalty turns (rule 44.2): once well clear of other boats, turns in one direction until done. A boat
+    # met by another she must keep clear of in the middle of her turns breaks them off to keep clear (the
+    # turns are owed still, and made again from the start once she is clear): circling on among other
+    # boats, two boats each taking turns next to the other gave each other penalties without end
+    if ns[NS_PEN_DIR] != 0.0 and obs[O_GW_OTHER] >= 0.0 and obs[O_GW_T] <= np_[P_LOOK]:
+        ns[NS_PEN_DIR] = 0.0
+        ns[NS_MODE] = ns[NS_AVOID_MODE]
+        ns[NS_TARGET] = ns[NS_AVOID_TARGET] if ns[NS_MODE] == FIXED_HEADING else sign(obs[O_TWA]) * abs(
+            ns[NS_AVOID_TARGET])
     if ns[NS_PENALTY] > 0.0 and (ns[NS_PEN_DIR] != 0.0 or (not manoeuvring and obs[O_NEAREST] > 2.0 * np_[P_LOA]
                                                           and obs[O_GW_OTHER] < 0.0)):
         if ns[NS_PEN_DIR] == 0.0:

@@ -60,8 +60,8 @@ N_RB = 12
 COURSE_CHANGE = 2.0 * math.pi / 180.0  # a change of the crew's steering target this large is a change of course
 # per pair, kept by the lower-numbered boat in one of its K slots
 (REL_OTHER, REL_GIVE, REL_ROW_T, REL_BECAUSE, REL_TURN_T, REL_KC0, REL_INC_T, REL_KC_PREV, REL_ML_GIVER, REL_ML_RULE,
- REL_ML_MARK, REL_ML_X, REL_ML_Y) = range(13)
-N_REL = 13
+ REL_ML_MARK, REL_ML_X, REL_ML_Y, REL_SEEN) = range(14)
+N_REL = 14
 K_REL = 8
 # an incident: when, the boat at fault, the other (-1 for a mark), the rule, contact or not, positions
 I_T, I_FAULT, I_OTHER, I_RULE, I_CONTACT, I_XF, I_YF, I_XO, I_YO = range(9)
@@ -81,18 +81,20 @@ def new_encounters(n_boats: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np
 
 
 @njit(cache=True, error_model="numpy")
-def _slot(rel, a, b):
-    """The slot of pair (a, b) in a's table: found, or the first free one (initialised), or the oldest."""
+def _slot(rel, a, b, t):
+    """The slot of pair (a, b) in a's table: found, or the first free one (initialised), or the one least
+    recently judged (a pair still meeting keeps its state, its incident's cool-down included)."""
     free = -1
     for k in range(rel.shape[1]):
         if rel[a, k, REL_OTHER] == b:
+            rel[a, k, REL_SEEN] = t
             return k
         if free < 0 and rel[a, k, REL_OTHER] < 0.0:
             free = k
     if free < 0:
         free = 0
         for k in range(1, rel.shape[1]):
-            if rel[a, k, REL_ROW_T] < rel[a, free, REL_ROW_T]:
+            if rel[a, k, REL_SEEN] < rel[a, free, REL_SEEN]:
                 free = k
     rel[a, free, REL_OTHER] = b
     rel[a, free, REL_GIVE] = -2.0  # not yet judged
@@ -105,6 +107,7 @@ def _slot(rel, a, b):
     rel[a, free, REL_ML_GIVER] = -1.0
     rel[a, free, REL_ML_RULE] = 0.0
     rel[a, free, REL_ML_MARK] = -1.0
+    rel[a, free, REL_SEEN] = t
     return free
 
 
@@ -135,13 +138,14 @@ def _velocity(y):
 
 @njit(cache=True, error_model="numpy")
 def encounters(t, Y, OBS, NS, STATUS, navp, models, model_idx, TWD, GROUP, HULL, POLY, RB, REL, INC, INC_N,
-               course, TG, penalty_deg, log):
+               course, TG, penalty_deg, period, log):
     """Judge every pair of racing boats that can meet (see the module docstring) at time t.
 
     ``TWD``: each boat's undisturbed true wind direction [rad]; ``HULL`` the boats' outlines in their own
     frame, ``POLY`` their placed outlines (written); ``RB``, ``REL``, ``INC``, ``INC_N`` the rules' state
-    (``new_encounters``); ``penalty_deg`` the turns a breach costs (720 two turns, 360 one, 0 none); ``log``
-    the event log (an ``incident`` event for the boat at fault).
+    (``new_encounters``); ``penalty_deg`` the turns a breach costs (720 two turns, 360 one, 0 none); ``period``
+    the time to the next evaluation [s] (a contact between two evaluations is found then); ``log`` the event
+    log (an ``incident`` event for the boat at fault).
     """
     nb = Y.shape[0]
     boxes = np.zeros((nb, 4))
@@ -234,13 +238,16 @@ def encounters(t, Y, OBS, NS, STATUS, navp, models, model_idx, TWD, GROUP, HULL,
                             or boxes[b, 3] < boxes[a, 1]:
                         continue
                     _pair(a, b, t, Y, OBS, NS, navp, models, model_idx, TWD, POLY, RB, REL, INC, INC_N,
-                          penalty_deg, log, course, TG)
+                          (penalty_deg, period), log, course, TG)
 
 
 @njit(cache=True, error_model="numpy")
-def _pair(a, b, t, Y, OBS, NS, navp, models, model_idx, TWD, POLY, RB, REL, INC, INC_N, penalty_deg, log, course,
-          TG):
-    """One pair of neighbours: conflict for the crews, rules 10–16, contact and breaches."""
+def _pair(a, b, t, Y, OBS, NS, navp, models, model_idx, TWD, POLY, RB, REL, INC, INC_N, cost, log, course, TG):
+    """One pair of neighbours: conflict for the crews, rules 10–16, contact and breaches.
+
+    ``cost`` = (penalty degrees, the time to the next evaluation [s]).
+    """
+    penalty_deg, period = cost
     ma = models[model_idx[a]]
     mb = models[model_idx[b]]
     xa, ya = Y[a, dyn.IX], Y[a, dyn.IY]
@@ -271,7 +278,7 @@ def _pair(a, b, t, Y, OBS, NS, navp, models, model_idx, TWD, POLY, RB, REL, INC,
     t_c, d_c = closest_approach(xb - xa, yb - ya, vbx - vax, vby - vay, look)
     if d_c >= margin and d_now >= margin:
         return  # they will not come near each other within the look-ahead
-    k = _slot(REL, a, b)
+    k = _slot(REL, a, b, t)
     room_giver, room_rule = _mark_room(a, b, k, t, Y, POLY, RB, REL, TWD, navp, models, model_idx, course, TG)
     give, rule = R.right_of_way(POLY[a], Y[a, dyn.IPSI], RB[a, RB_TACK], RB[a, RB_TACKING] > 0.0, POLY[b],
                                 Y[b, dyn.IPSI], RB[b, RB_TACK], RB[b, RB_TACKING] > 0.0, room_giver, room_rule)
@@ -346,8 +353,11 @@ def _pair(a, b, t, Y, OBS, NS, navp, models, model_idx, TWD, POLY, RB, REL, INC,
                 best = direction * d
         OBS[r, O_R14] = 1.0
         OBS[r, O_R14_TURN] = best if math.isfinite(best) else 0.0
-    # incidents: contact, or a breach judged from the definitions
-    contact = H.overlap(POLY[a], POLY[b])
+    # incidents: contact, or a breach judged from the definitions. Contact is the hulls touching now or before
+    # the next evaluation, both holding their velocities (a swept test: between evaluations boats do not see
+    # each other, and two hulls crossing at 8 m/s pass through each other's beam in well under a second)
+    contact = H.overlap(POLY[a], POLY[b]) or R.time_to_contact(POLY[a], vax, vay, POLY[b], vbx, vby, period,
+                                                                0.0) < math.inf
     limited15 = R.rule15_limits(t - REL[a, k, REL_ROW_T], REL[a, k, REL_BECAUSE] > 0.0, R.ROOM_S)
     limited16 = R.rule16_1_limits(t - REL[a, k, REL_TURN_T], REL[a, k, REL_KC0] > 0.0, R.ROOM_S)
     if limited16 and not kc:

@@ -24,14 +24,16 @@ from layline.yacht import dynamics as dyn
 
 @njit(cache=True, inline="always", error_model="numpy")
 def advance_boat(b, Y, C, OBS, REC, HS, TS, NS, helms, trims, navp, models, model_idx, bank, wind_idx, course,
-                  TG, DEBT, STATUS, T_FINISH, STEP, PENDING, NAV_SKIP, clock, traj, log):
-    """Boat b from its step STEP[b] up to step_end (the body of ``advance_fleet``).
+                  TG, DEBT, STATUS, T_FINISH, STEP, PENDING, NAV_SKIP, clock, dist, traj, log):
+    """Boat b from its step STEP[b] up to step_end (the body of ``advance_fleet`` and of the lockstep's spans).
 
     The boat's rows are copied into arrays of its own for the span and written back at the end: views
     of the fleet's shared arrays would cost an atomic reference count on the shared array at every use,
     and on several threads those counts fight over one cache line (the fleet ran slower on two threads
     than on one). ``clock`` is (dt, step_end, n_steps, helm_every, trim_every, record_every) and ``log``
-    the event log (ev_t, ev_kind, ev_val, ev_n): a call of more than 30 arguments is compiled by CPython
+    the event log (ev_t, ev_kind, ev_val, ev_n); ``dist`` = (speed factor, direction shift, source boat or
+    -1) is the disturbance of the boat's wind held over the span (``interaction.field``). A call of more
+    than 30 arguments is compiled by CPython
     as a call with *args, which numba cannot inline.
     """
     dt, step_end, n_steps, helm_every, trim_every, record_every = clock
@@ -49,7 +51,7 @@ def advance_boat(b, Y, C, OBS, REC, HS, TS, NS, helms, trims, navp, models, mode
     crew = (hs, ts, ns, np_, helms[b], trims[b], model)
     steady = is_steady(bank, k)  # a steady, uniform wind is sampled once (the same value bit for bit)
     tws0, twd0 = sample(bank, k, 0.0, 0.0, 0.0)
-    wind = (bank, k, steady, tws0, twd0, 1.0, 0.0, -1.0)  # no other boat disturbs its wind
+    wind = (bank, k, steady, tws0, twd0, dist[0], dist[1], dist[2])
     clock1 = (dt, n_steps, helm_every, trim_every, record_every)
     tg = TG[b]
     debt = DEBT[b]
@@ -111,6 +113,7 @@ def advance_fleet(Y, C, OBS, REC, HS, TS, NS, helms, trims, navp, models_t, mode
     nb = Y.shape[0]
     clock = (dt, step_end, n_steps, helm_every, trim_every, record_every)
     log = (ev_t, ev_kind, ev_val, ev_n)
+    alone = (1.0, 0.0, -1.0)  # no other boat disturbs its wind
     for jj in prange(nt):
         j = np.int64(jj)  # prange's index is unsigned; the typed lists take a signed one
         models = models_t[j]
@@ -120,7 +123,8 @@ def advance_fleet(Y, C, OBS, REC, HS, TS, NS, helms, trims, navp, models_t, mode
             if STATUS[b] != ST_RACING or PENDING[b] != DEC_NONE:
                 continue
             advance_boat(b, Y, C, OBS, REC, HS, TS, NS, helms, trims, navp, models, model_idx, bank,
-                          wind_idx, course, TG, DEBT, STATUS, T_FINISH, STEP, PENDING, NAV_SKIP, clock, traj, log)
+                          wind_idx, course, TG, DEBT, STATUS, T_FINISH, STEP, PENDING, NAV_SKIP, clock, alone, traj,
+                          log)
 
 
 @njit(cache=True, error_model="numpy")
@@ -130,8 +134,9 @@ def advance_serial(Y, C, OBS, REC, HS, TS, NS, helms, trims, navp, models, model
     """``advance_fleet`` on one thread (small fleets: no thread start-up, a cheaper first compile)."""
     clock = (dt, step_end, n_steps, helm_every, trim_every, record_every)
     log = (ev_t, ev_kind, ev_val, ev_n)
+    alone = (1.0, 0.0, -1.0)
     for b in range(Y.shape[0]):
         if STATUS[b] != ST_RACING or PENDING[b] != DEC_NONE:
             continue
         advance_boat(b, Y, C, OBS, REC, HS, TS, NS, helms, trims, navp, models, model_idx, bank, wind_idx,
-                      course, TG, DEBT, STATUS, T_FINISH, STEP, PENDING, NAV_SKIP, clock, traj, log)
+                      course, TG, DEBT, STATUS, T_FINISH, STEP, PENDING, NAV_SKIP, clock, alone, traj, log)

@@ -18,7 +18,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from layline.events import DEC_NONE, ST_FINISHED, ST_RACING
+from layline.events import DEC_NONE, ST_RACING
 from layline.interaction.grid import build_grid, cell_of
 from layline.interaction.wake import (
     REACH_ZV,
@@ -36,9 +36,9 @@ from layline.interaction.wake import (
     receiver_point,
     source_point,
 )
-from layline.kernel.boat import DECIDING, N_FORCE_CMDS, STOPPED, boat_step, put_row
 from layline.kernel.encounters import encounters
-from layline.wind.bank import is_steady, sample
+from layline.kernel.fleet import advance_boat
+from layline.wind.bank import sample
 from layline.yacht import dynamics as dyn
 
 # the disturbance each boat feels (DIST rows)
@@ -178,70 +178,24 @@ def _advance_lockstep(fleet, crews, models_t, model_idx, banks_t, wind_idx, cour
                     if STATUS[b] == ST_RACING:
                         twd[b] = sample(banks_t[0], wind_idx[b], t, Y[b, dyn.IX], Y[b, dyn.IY])[1]
                 encounters(t, Y, OBS, NS, STATUS, navp, models_t[0], model_idx, twd, GROUP, HULL, POLY, RB, REL, INC,
-                           INC_N, courses_t[0], TG, penalty_deg, log)
+                           INC_N, courses_t[0], TG, penalty_deg, inter_every * dt, log)
             LOCK[L_INTER] = S
-        at_helm = S % helm_every == 0
-        at_trim = S % trim_every == 0
-        at_rec = S % record_every == 0
-        clock1 = (dt, n_steps, helm_every, trim_every, record_every)
+        # between two evaluations the boats do not meet: each sails its own span to the next one (one
+        # parallel region per span, not per step), the disturbance held
+        s_next = min((S // inter_every + 1) * inter_every, step_end)
+        span = (dt, s_next, n_steps, helm_every, trim_every, record_every)
         for jj in prange(nt):
             j = np.int64(jj)
             models = models_t[j]
             bank = banks_t[j]
             course = courses_t[j]
-            y = np.zeros(Y.shape[1])
-            c = np.zeros(C.shape[1])
-            obs = np.zeros(OBS.shape[1])
-            rec = np.zeros(REC.shape[1])
-            hs = np.zeros(HS.shape[1])
-            ts = np.zeros(TS.shape[1])
-            ns = np.zeros(NS.shape[1])
-            np_ = np.zeros(navp.shape[1])
-            bufs = (np.zeros((5, dyn.NSTATE)), np.zeros(4), np.zeros(N_FORCE_CMDS), rec[:0])
             for b in range(j, nb, nt):
-                if STATUS[b] != ST_RACING or PENDING[b] != DEC_NONE or STEP[b] != S:
+                if STATUS[b] != ST_RACING or PENDING[b] != DEC_NONE or STEP[b] >= s_next:
                     continue
-                for i in range(y.shape[0]):
-                    y[i] = Y[b, i]
-                for i in range(c.shape[0]):
-                    c[i] = C[b, i]
-                for i in range(obs.shape[0]):
-                    obs[i] = OBS[b, i]
-                for i in range(rec.shape[0]):
-                    rec[i] = REC[b, i]
-                for i in range(hs.shape[0]):
-                    hs[i] = HS[b, i]
-                for i in range(ts.shape[0]):
-                    ts[i] = TS[b, i]
-                for i in range(ns.shape[0]):
-                    ns[i] = NS[b, i]
-                for i in range(np_.shape[0]):
-                    np_[i] = navp[b, i]
-                model = models[model_idx[b]]
-                k = wind_idx[b]
-                steady = is_steady(bank, k)
-                tws0, twd0 = sample(bank, k, 0.0, 0.0, 0.0)
-                wind = (bank, k, steady, tws0, twd0, DIST[b, D_FS], DIST[b, D_DB], DIST[b, D_SRC])
-                crew = (hs, ts, ns, np_, helms[b], trims[b], model)
-                outcome, code, s1, tg, debt, tc = boat_step(b, S, at_helm, at_trim, at_rec, y, c, obs, rec, crew,
-                                                            wind, bufs, course, TG[b], DEBT[b], NAV_SKIP[b], clock1,
-                                                            traj, log)
-                put_row(Y, b, y)
-                put_row(C, b, c)
-                put_row(OBS, b, obs)
-                put_row(REC, b, rec)
-                put_row(HS, b, hs)
-                put_row(TS, b, ts)
-                put_row(NS, b, ns)
-                TG[b] = tg
-                DEBT[b] = debt
-                STEP[b] = s1
-                if outcome == DECIDING:
-                    PENDING[b] = code
-                elif outcome == STOPPED:
-                    STATUS[b] = code
-                    if code == ST_FINISHED:
-                        T_FINISH[b] = tc
+                dist = (DIST[b, D_FS], DIST[b, D_DB], DIST[b, D_SRC])
+                advance_boat(b, Y, C, OBS, REC, HS, TS, NS, helms, trims, navp, models, model_idx, bank,
+                             wind_idx, course, TG, DEBT, STATUS, T_FINISH, STEP, PENDING, NAV_SKIP, span, dist,
+                             traj, log)
         waiting = False
         racing = False
         for b in range(nb):
@@ -250,8 +204,8 @@ def _advance_lockstep(fleet, crews, models_t, model_idx, banks_t, wind_idx, cour
             if STATUS[b] == ST_RACING:
                 racing = True
         if waiting:
-            break
-        S += 1
+            break  # the span is finished once the waiting boats have their answers
+        S = s_next
         LOCK[L_STEP] = S
         if not racing:
             break
