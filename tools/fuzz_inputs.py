@@ -419,7 +419,8 @@ def _option_case(b: Bases, rng: random.Random, i: int) -> Case:
     elif k == 3:
         args = ["decide", str(b.work / "base.csv"), "--risk-aversion", junk]
     elif k == 4:
-        args = ["sweep", str(b.work / "base-exp.toml"), "--workers", junk, "-o", str(b.work / f"sw{i}")]
+        # a missing experiment file: a --workers the CLI takes is then refused for the file, and no sweep sails
+        args = ["sweep", str(b.work / "no-such-exp.toml"), "--workers", junk, "-o", str(b.work / f"sw{i}")]
     elif k == 5:
         args = [rng.choice(["race", "polar", "sweep", "replay", "nope"]), "--no-such-option"]
         must = False
@@ -513,7 +514,7 @@ def run_case(runner, app, case: Case, work: Path) -> tuple[str, float, str]:
     return verdict, time.process_time() - t0, (detail[0] if detail else "")
 
 
-def run(n: int, seed: int, show: bool = False, race: bool = True) -> dict:
+def run(n: int, seed: int, show: bool | str = False, race: bool = True) -> dict:
     """Run ``n`` seeded cases; the counts by verdict and input kind, the worst time, the failures."""
     import warnings
 
@@ -540,10 +541,13 @@ def run(n: int, seed: int, show: bool = False, race: bool = True) -> dict:
             counts[verdict] = counts.get(verdict, 0) + 1
             k = by_kind.setdefault(case.kind, {})
             k[verdict] = k.get(verdict, 0) + 1
+            if show == "all":
+                print(json.dumps({"kind": case.kind, "what": case.what, "verdict": verdict, "detail": detail}),
+                      file=sys.stderr)
             if verdict not in ("ok", "refused"):
                 failures.append({"kind": case.kind, "what": case.what, "args": case.args[:6], "verdict": verdict,
                                  "detail": detail})
-                if show:
+                if show is True:
                     print(json.dumps(failures[-1]), file=sys.stderr)
     bad = {v: counts.get(v, 0) for v in ("traceback", "hang", "absurd", "lines", "code")}
     return {"cases": n, "seed": seed, "counts": counts, "by_kind": by_kind, **bad,
@@ -555,10 +559,11 @@ def main(argv=None) -> int:
     ap.add_argument("--cases", type=int, default=2000)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--show", action="store_true", help="print each failing case as it happens (stderr)")
+    ap.add_argument("--show-all", action="store_true", help="print every case and its verdict (stderr)")
     ap.add_argument("--no-race", action="store_true", help="do not race the scenario cases that validate")
     a = ap.parse_args(argv)
     with contextlib.redirect_stdout(sys.stderr):  # only the JSON on stdout
-        out = run(a.cases, a.seed, a.show, race=not a.no_race)
+        out = run(a.cases, a.seed, "all" if a.show_all else a.show, race=not a.no_race)
     print(json.dumps(out, indent=1))
     return 0 if not any(out[v] for v in ("traceback", "hang", "absurd", "lines", "code")) else 1
 

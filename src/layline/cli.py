@@ -34,6 +34,7 @@ HARD_LIMIT_S = 4 * 3600.0  # beyond this (or RECORD_LIMIT_BYTES of records) it n
 RECORD_LIMIT_BYTES = 4.0e9
 POLAR_POINT_COST_S = 4.0e-3  # one (TWS, TWA) point of the VPP, all sail sets (the 7 x 32 YD-41 polar: 0.8 s)
 MAX_LIST = 200  # numbers in a comma-separated option
+MAX_WORKERS = 4 * (os.cpu_count() or 1)  # local worker processes of a sweep (more only slow it down)
 
 
 class _OneLineGroup(TyperGroup):
@@ -41,7 +42,7 @@ class _OneLineGroup(TyperGroup):
 
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
         code = _run(lambda: super(_OneLineGroup, self).main(
-            args=args, prog_name=prog_name or "layline", complete_var=complete_var, standalone_mode=False, **extra))
+            args=args, prog_name="layline", complete_var=complete_var, standalone_mode=False, **extra))
         if standalone_mode:
             sys.exit(code)
         return code
@@ -537,7 +538,8 @@ def check_experiment(exp) -> None:
 def sweep_cmd(
     experiment: Path = typer.Argument(..., help="An experiment TOML file."),
     output: Path = typer.Option(Path("sweep"), "-o", "--output", help="Directory for chunks/ and results.nc."),
-    workers: int = typer.Option(2, "--workers", "-w", help="Worker processes of the local cluster (1-256)."),
+    workers: int = typer.Option(2, "--workers", "-w", help="Worker processes of the local cluster (at most 4 per "
+                                "core)."),
     scheduler: str | None = typer.Option(None, "--scheduler", help="A dask scheduler address (default: "
                                          "DASK_SCHEDULER_ADDRESS, else a local cluster)."),
     resume: bool = typer.Option(False, "--resume", help="Skip the chunks already written in DIR."),
@@ -548,7 +550,7 @@ def sweep_cmd(
     """Sail an experiment's runs in chunks on dask.distributed; resumable; writes DIR/results.nc."""
     from layline.files import check_dir
 
-    _check("--workers", workers, 1, 256, whole=True)
+    _check("--workers", workers, 1, MAX_WORKERS, whole=True)
     if chunk_runs is not None:
         _check("--chunk-runs", chunk_runs, 1, 1_000_000, whole=True)
     if stop_after is not None:

@@ -231,6 +231,9 @@ class PayoffMatrix:
             try:
                 cells = next(csv.reader(io.StringIO(ln), delimiter=delim))
             except csv.Error as exc:
+                if "field larger than field limit" in str(exc):
+                    raise ConfigError(f"{where}: row {lineno}: a cell of more than {csv.field_size_limit()} "
+                                      "characters: expected a name of at most 120 characters or a number") from None
                 raise ConfigError(f"{where}: row {lineno}: not a CSV row ({exc})") from None
             records.append((lineno, [c.strip() for c in cells]))
         from layline.inputs import Text
