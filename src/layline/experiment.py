@@ -1014,15 +1014,26 @@ def sweep(
 
 
 def _quiet_close(client) -> None:
-    """Close a client and its local cluster fast, after an interruption, without dask's shutdown tracebacks."""
+    """Close a client and its local cluster at once, after an interruption, without dask's shutdown tracebacks.
+
+    A worker busy in a compiled chunk cannot hear a polite close (that waited for the chunk, seconds): the
+    local worker processes are killed first (each nanny's process), then the cluster closes in milliseconds.
+    """
+    import signal
+
     for name in ("distributed", "tornado", "asyncio"):
         logging.getLogger(name).setLevel(logging.CRITICAL)
     cluster = getattr(client, "cluster", None)
+    for nanny in list(getattr(cluster, "workers", {}).values()):
+        pid = getattr(getattr(getattr(nanny, "process", None), "process", None), "pid", None)
+        if pid:
+            with contextlib.suppress(OSError):
+                os.kill(pid, signal.SIGKILL)
     with contextlib.suppress(BaseException):
-        client.close(timeout=2)
+        client.close(timeout=1)
     if cluster is not None:
         with contextlib.suppress(BaseException):
-            cluster.close(timeout=2)
+            cluster.close(timeout=1)
 
 
 # --- the seed's case study (§6, Appendix A) --------------------------------------------------------
