@@ -503,10 +503,10 @@ def _scheduler_client(address: str):
     for name in ("distributed", "tornado", "asyncio"):
         logging.getLogger(name).setLevel(logging.CRITICAL)
     try:
-        return Client(address.strip(), timeout="5s")
+        return Client(address.strip(), timeout="3s")
     except (OSError, TimeoutError, ValueError) as exc:
         why = " ".join(str(exc).split())[:160] or type(exc).__name__
-        raise ConfigError(f"--scheduler = {address!r}: no dask scheduler answers there within 5 s ({why}): "
+        raise ConfigError(f"--scheduler = {address!r}: no dask scheduler answers there within 3 s ({why}): "
                           "expected a running scheduler (`dask scheduler`), or no --scheduler for a local cluster") \
             from None
 

@@ -32,13 +32,16 @@ import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import xarray as xr
 
 from layline.errors import ConfigError
 from layline.files import write_text
 from layline.inputs import read_text
+
+if TYPE_CHECKING:  # xarray is imported where a polar becomes a DataArray: reading and writing need none of it
+    import xarray as xr
 
 GRID_HEADER_TOKENS = ("twa\\tws", "twa/tws", "twa")
 READ_FORMATS = ("csv", "expedition", "orc-json", "orc-data")
@@ -144,6 +147,8 @@ class PolarTable:
             value = getattr(self, key)
             if value is not None:
                 coords[coord] = ("tws", value, {"units": units, "long_name": long_name})
+        import xarray as xr
+
         return xr.DataArray(
             self.bsp_kn.T.copy(),
             dims=("tws", "twa"),
@@ -772,6 +777,8 @@ def compare_polars(ours: PolarTable, theirs: PolarTable) -> xr.Dataset:
         with np.errstate(divide="ignore", invalid="ignore"):
             d = np.where(b > 0, 100.0 * (a_on - b) / b, np.nan) if relative else a_on - b
         data[label] = ("tws", d, {"units": "percent" if relative else "degree"})
+    import xarray as xr
+
     return xr.Dataset(data, coords=coords, attrs={"ours": ours.source, "theirs": theirs.source})
 
 

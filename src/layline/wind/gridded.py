@@ -21,15 +21,20 @@ file. All values are stored as u (east) and v (north) [m/s] on (t, y, x), so the
 interpolates velocity components, never angles.
 """
 
+from __future__ import annotations
+
 import logging
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import xarray as xr
 
 from layline.errors import ConfigError, field_error
 from layline.units import KNOT
+
+if TYPE_CHECKING:  # xarray is imported where a file is read: building a steady wind needs none of it
+    import xarray as xr
 
 log = logging.getLogger(__name__)
 
@@ -418,6 +423,8 @@ def read_grid(path: str | Path, where: str = "wind", **kw) -> Grid:
         }
     kind = "GRIB" if open_kw else "NetCDF-CF"
     try:
+        import xarray as xr
+
         ds = xr.open_dataset(p, **open_kw)
     except Exception as exc:  # netCDF4, HDF5 and eccodes raise OSError, ValueError, RuntimeError, ...
         raise field_error(f"{where}.file", str(path), f"a readable {kind} file ({_why(exc)})") from None

@@ -15,7 +15,6 @@ import math
 
 import numpy as np
 from numba import njit
-from scipy.interpolate import CubicSpline
 
 from layline.units import DEG, NU_WATER, RHO_WATER, G
 from layline.yacht.tables import spline_eval
@@ -173,6 +172,8 @@ def _spline_fn(fn_grid: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:
     Piecewise-linear interpolation would put slope jumps into R(Fn) at every row (x2.4 at Fn 0.35 for
     the YD-41's Series-4 R_rh), and a VPP's best upwind speed sits on such a jump.
     """
+    from scipy.interpolate import CubicSpline  # at build time only: importing the force models stays light
+
     out = CubicSpline(x, y, bc_type="not-a-knot")(np.minimum(fn_grid, x[-1]))
     hi = fn_grid > x[-1]
     slope = (y[-1] - y[-2]) / (x[-1] - x[-2])

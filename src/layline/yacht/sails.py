@@ -22,7 +22,6 @@ import math
 
 import numpy as np
 from numba import njit
-from scipy.interpolate import PchipInterpolator
 
 from layline.units import DEG
 from layline.wind.profile import log_profile
@@ -119,6 +118,8 @@ BACK_EFF = 0.7  # efficiency of a backed sail [E]
 
 def _pchip(table, grid_deg):
     x, cl, cd = (np.asarray(v, dtype=float) for v in table)
+    from scipy.interpolate import PchipInterpolator  # at build time only: importing the sails stays light
+
     fcl = PchipInterpolator(x, cl, extrapolate=True)
     fcd = PchipInterpolator(x, cd, extrapolate=True)
     g = np.clip(grid_deg, x[0], x[-1])

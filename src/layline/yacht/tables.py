@@ -12,11 +12,12 @@ from __future__ import annotations
 
 import numpy as np
 from numba import njit
-from scipy.interpolate import CubicSpline
 
 
 def spline_rows(values: np.ndarray) -> np.ndarray:
     """Coefficient rows (4, n) of the natural cubic spline through ``values`` on the grid 0, 1, ..., n-1."""
+    from scipy.interpolate import CubicSpline  # at build time only: importing the tables stays light
+
     v = np.asarray(values, dtype=float)
     n = v.size
     cs = CubicSpline(np.arange(n, dtype=float), v, bc_type="natural")
