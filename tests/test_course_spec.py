@@ -88,7 +88,8 @@ def test_list_of_marks_and_box():
             {"kind": "triangle", "leg_nm": 1, "reach_angle_deg": 95},
             r"^course\.reach_angle_deg = 95: expected a number in \(0, 80\] deg",
         ),
-        ({"kind": "upwind_beat", "leg_nm": 1, "mark": 3}, r"^unknown key 'course\.mark' \(value 3\): expected one of the documented fields"),
+        ({"kind": "upwind_beat", "leg_nm": 1, "mark": 3},
+         r"^unknown key 'course\.mark' \(value 3\): expected one of the documented fields"),
         (
             {
                 "kind": "marks",

@@ -1,5 +1,6 @@
-"""layline.files: output paths checked before any work, files written whole or not at all; the disk-full case
-on a real small filesystem (a size-limited tmpfs) for race, polar and sweep (issue 21 item 2)."""
+"""Output files (layline.files): paths checked before any work; written through a temporary file and renamed, so a
+failure leaves the target as it was and no reader (a browser reloading the replay, a sweep resuming) sees half a
+file; the disk-full case on a real small filesystem (a size-limited tmpfs) for race, polar and sweep (issue 21)."""
 
 import contextlib
 import os
@@ -10,9 +11,45 @@ from pathlib import Path
 
 import pytest
 
-from layline.files import OutputError, atomic, check_dir, check_file, write_text
+from layline.errors import LaylineError
+from layline.files import OutputError, atomic, check_dir, check_file, write_text, write_with
 
 DATA = Path(__file__).resolve().parent / "data"
+
+
+def test_text_is_written_whole_with_its_line_ends_and_no_temporary_file_left(tmp_path):
+    p = write_text(tmp_path / "sub" / "out.nmea", "$GPRMC,1*00\r\n$GPVHW,2*00\r\n", "the NMEA stream")
+    assert p == tmp_path / "sub" / "out.nmea"
+    assert p.read_bytes() == b"$GPRMC,1*00\r\n$GPVHW,2*00\r\n"  # CR LF kept, the folder made
+    assert [f.name for f in p.parent.iterdir()] == ["out.nmea"]
+
+
+def test_a_failing_writer_leaves_the_old_file_and_no_temporary(tmp_path):
+    p = write_text(tmp_path / "race.html", "old page")
+
+    def half(tmp):
+        tmp.write_text("half a pa")
+        raise ValueError("the writer failed")
+
+    with pytest.raises(ValueError, match="the writer failed"):
+        write_with(p, half, "the replay page")
+    assert p.read_text() == "old page"
+    assert [f.name for f in tmp_path.iterdir()] == ["race.html"]
+
+
+def test_the_temporary_keeps_the_suffix_for_writers_that_need_it(tmp_path):
+    seen = []
+    write_with(tmp_path / "fig.png", lambda tmp: (seen.append(tmp.suffix), tmp.write_bytes(b"png")))
+    assert seen == [".png"] and (tmp_path / "fig.png").read_bytes() == b"png"
+
+
+def test_an_os_error_is_one_line_naming_what_and_where(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    with pytest.raises(LaylineError, match=r"^cannot write the X3D scene .*file/scene\.x3d: ") as info:
+        write_text(blocker / "scene.x3d", "<X3D/>", "the X3D scene")
+    assert "\n" not in str(info.value)
+
 
 
 def test_an_output_file_path_that_cannot_be_written_is_refused(tmp_path):
@@ -78,8 +115,6 @@ def test_an_os_error_while_writing_is_one_line_naming_what_was_kept(tmp_path):
 
     def fail(tmp):
         raise OSError(28, "No space left on device")
-
-    from layline.files import write_with
 
     with pytest.raises(OutputError) as info:
         write_with(p, fail, "the results file")
@@ -173,6 +208,7 @@ def test_sweep_on_a_full_disk_keeps_the_earlier_results(tmp_path):
     import xarray as xr
 
     from layline import experiment as ex
+    from layline.experiment.sweep import _chunk_path, _write_chunk
 
     exp = ex.load_experiment(DATA / "exp_tiny.toml")
     parts = ex.sail(exp, range(ex.n_runs(exp)))[0]  # in this process: the summaries of every run
@@ -183,7 +219,7 @@ def test_sweep_on_a_full_disk_keeps_the_earlier_results(tmp_path):
         (d / "chunks").mkdir(parents=True)
         for i, a in enumerate(range(0, ex.n_runs(exp), size)):
             sel = {k: v[a:a + size] for k, v in parts.items()}
-            ex._write_chunk(ex._chunk_path(d, i), sel, digest, i)
+            _write_chunk(_chunk_path(d, i), sel, digest, i)
         code, _, err = cli("sweep", DATA / "exp_tiny.toml", "-o", d, "--resume")
         assert code == 0, err
         good = (d / "results.nc").read_bytes()

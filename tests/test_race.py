@@ -12,7 +12,8 @@ import pytest
 from layline import results, scenario
 from layline.cli import main
 from layline.errors import ConfigError
-from layline.race import ST_CAPSIZED, ST_DIVERGED, ST_FINISHED, STATUS_NAMES, Policy
+from layline.events import ST_CAPSIZED, ST_DIVERGED, ST_FINISHED, STATUS_NAMES
+from layline.race import Policy
 from layline.units import DEG, KNOT
 from layline.vpp import polar
 from layline.yacht import dynamics as dyn
@@ -27,14 +28,6 @@ def small_dict():
 
 def _scenario(data):
     return scenario.scenario_from_dict(data, text="")
-
-
-@pytest.fixture(scope="module")
-def small_race():
-    sc = scenario.load(DATA / "small_race.toml")
-    race = scenario.build(sc)
-    out = race.run()
-    return race, out, results.to_dataset(out, race)
 
 
 def test_small_race_finishes_and_rounds_every_mark(small_race):
@@ -150,8 +143,9 @@ def test_a_tack_looks_like_an_iacc_tack(iacc_tack):
 @pytest.mark.xfail(
     strict=True,
     reason="issue 4's 75-95 deg: the acc-v5's track settles 73.6 deg from the old one (heading 57.3 deg, "
-    "leeway 7.6 deg), twice its VPP beat TWA of 36.5 deg at 6 m/s; the beat is that narrow because the "
-    "estimated IACC aero and appendages (physics.md §8.2, §11 gap 4) beat at a masthead AWA of 12.6 deg",
+    "leeway 7.9 deg before and 8.3 after), twice its VPP beat TWA of 36.5 deg at 6 m/s (masthead AWA 14.5 deg); "
+    "the beat is that narrow because of the estimated IACC aero and appendages (physics.md §8.2, §11 gap 4); "
+    "re-measured after issue 20, whose changes leave the acc-v5's beat as it was (docs/model.md §9.2)",
 )
 def test_a_tack_of_the_acc_v5_turns_75_to_95_degrees(iacc_tack):
     """Issue 4: a tack of the acc-v5 at TWS 6 m/s turns 75-95 deg (the track through the water, settled)."""
@@ -211,11 +205,12 @@ def test_a_boat_over_the_line_dips_back_and_starts_and_boats_start_behind_a_reac
 
 def test_a_full_event_log_still_takes_the_roundings_and_the_finish():
     """A boat that tacks on every small header in a long race logs hundreds of events: past the log's
-    capacity less race.EVENTS_KEPT, manoeuvres, laylines and shifts are dropped, but the start, the
+    capacity less kernel.boat.EVENTS_KEPT, manoeuvres, laylines and shifts are dropped, but the start, the
     roundings, the finish and a status change still go in (before, the later roundings and the finish
     were dropped, and the results lost those boats' passing and leg times)."""
-    from layline.crew.navigator import EV_FINISH, EV_ROUNDING, EV_TACK
-    from layline.race import EVENTS_KEPT, MAX_EVENTS, _log
+    from layline.events import EV_FINISH, EV_ROUNDING, EV_TACK
+    from layline.kernel.boat import EVENTS_KEPT, MAX_EVENTS
+    from layline.kernel.boat import log_event as _log
 
     ev_t = np.zeros((1, MAX_EVENTS))
     ev_kind = np.zeros((1, MAX_EVENTS), dtype=np.int64)
@@ -317,7 +312,8 @@ def test_a_python_policy_equal_to_the_rule_gives_the_same_race():
         (lambda d: d["simulation"].update(seeed=3), "unknown key 'simulation.seeed'"),
         (lambda d: d["boats"][0].update(strategy=5), "boats[0].strategy = 5: expected a strategy name or a table"),
         (lambda d: d.update(boats=["A"]), "boats[0] = 'A': expected a table (a [[boats]] entry"),
-        (lambda d: d["boats"][0].update(helmsman={"noise_deg": -1.0}), "boats[0] (A).helmsman.noise_deg = -1.0: expected a number in [0, 10] deg"),
+        (lambda d: d["boats"][0].update(helmsman={"noise_deg": -1.0}),
+         "boats[0] (A).helmsman.noise_deg = -1.0: expected a number in [0, 10] deg"),
     ],
 )
 def test_bad_scenarios_give_one_line_naming_the_field(tmp_path, capsys, edit, needle):
@@ -352,7 +348,8 @@ def _marks(marks, finish=None):
         (lambda d: d.update(course=_marks([{"x_nm": 0.0, "y_nm": 0.3}], {"a_nm": [0.0, 0.35], "b_nm": [0.0, 0.45]})),
          "course.finish = 'parallel to its leg': expected a line across the course"),
         (lambda d: d["wind"].update(tws_kn=0.0),
-         "boats[0] (A).start: the wind at (-31, -30) m is 0 m/s: expected a wind to sail in, above 0.2 and at most 30.87 m/s (60 kn)"),
+         "boats[0] (A).start: the wind at (-31, -30) m is 0 m/s: expected a wind to sail in, above 0.2 and at most "
+         "30.87 m/s (60 kn)"),
     ],
 )
 def test_validate_rejects_what_the_race_build_rejects(tmp_path, capsys, edit, needle):

@@ -346,7 +346,8 @@ def polar(
         if vals.size:
             console.print(f"median |difference| {np.median(vals):.2f} %, max {vals.max():.2f} %")
     if plot is not None:
-        from layline.viz.plots import polar_diagram, save
+        from layline.viz.figure import save
+        from layline.viz.polar import polar_diagram
 
         fig = polar_diagram(
             np.asarray(tws_kn), np.asarray(twa_deg), bsp,
@@ -465,8 +466,9 @@ def casestudy_cmd(
     try:
         with _first_run(cold, "the race kernel", "10-60 s"):
             from layline.experiment import casestudy
+            from layline.viz.casestudy import case_study_figures
 
-            out = casestudy(output)
+            out = casestudy(output, figures=case_study_figures)
     except KeyboardInterrupt:
         raise Interrupted(f"interrupted; {output} may hold some of the new files" if existed or output.exists()
                           else "interrupted; nothing written") from None
@@ -703,7 +705,8 @@ def plot_cmd(
         _check("--time", at, 0.0, 1.0e6, "s")
     _figure_file(output, "--output")
 
-    from layline.viz import plots
+    from layline.viz import race as plots
+    from layline.viz.figure import save
 
     ds = _load_results(results)
     if kind == "track":
@@ -712,7 +715,7 @@ def plot_cmd(
         fig = plots.history_plot(ds, run=run, boat=_boat_option(boat))
     else:
         fig = plots.fleet_plot(ds, run=run)
-    path = plots.save(fig, output)
+    path = save(fig, output)
     console.print(f"{kind} plot written to {path}", markup=False, highlight=False)
 
 
@@ -733,10 +736,14 @@ def replay_cmd(
     if x3d is not None:
         check_file(x3d, "--x3d")
 
-    from layline.viz.replay_data import write_replay
+    from layline.viz.replay import replay_data_from_dataset, write_html
+    from layline.viz.x3d import write_x3d
 
     ds = _load_results(results)
-    path = write_replay(ds, output, run=run, x3d=x3d, rate_hz=rate_hz)
+    data = replay_data_from_dataset(ds, run=run, rate_hz=rate_hz)
+    path = write_html(data, output)
+    if x3d is not None:
+        write_x3d(data, x3d)
     size = path.stat().st_size / 1e6
     console.print(f"replay written to {path} ({size:.1f} MB)", markup=False, highlight=False)
     if x3d is not None:
@@ -861,7 +868,10 @@ def race(
 
     sc = scn.load(scenario) if scenario is not None else scn.default()
     n = scn.size(sc)
-    _cost(f"race {sc.name}", n.boat_steps * STEP_COST_S, n.boats * n.records * 62 * 8 * 2.0, force,
+    from layline.kernel.record import TRACK_VARS
+
+    # the records (float64 per variable and sample), held twice while the dataset is built
+    _cost(f"race {sc.name}", n.boat_steps * STEP_COST_S, n.boats * n.records * len(TRACK_VARS) * 8 * 2.0, force,
           f"{n.boats} boats x {n.steps} steps, {n.records} samples a boat")
     cold = precompile.cold()
     precompile.start()  # on a cold compile cache a second process compiles the crew meanwhile
@@ -895,7 +905,7 @@ def race(
     console.print(_race_table(ds, f"{sc.name}: {len(built.boats)} boats"))
     console.print(f"results written to {path} ({_time.perf_counter() - t0:.1f} s)", markup=False, highlight=False)
     if replay:
-        from layline.viz.replay_data import write_replay
+        from layline.viz.replay import write_replay
 
         try:
             html = write_replay(ds, Path(output) / "race.html")

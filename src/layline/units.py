@@ -3,8 +3,8 @@
 Inside layline everything is SI (m, s, m/s, kg, N) and radians. At the edges (scenario files, CLI,
 plots, exported files) a value converts by one of these constants, ``speed_kn * KNOT``,
 ``distance_nm * NAUTICAL_MILE``, ``angle_deg * DEG`` (and ``/`` back), so the same line reads the
-same in compiled code and in Python. The angle wraps are compiled (the physics calls them); they are
-compiled when first used, so a module that needs only the constants does not import numba.
+same in compiled code and in Python. The angle wraps and the sign of a tack are compiled (the physics
+calls them) when first used, so a module that needs only the constants does not import numba.
 """
 
 import math
@@ -38,11 +38,16 @@ def _wrap_2pi(a):
     return w
 
 
-_COMPILED = {"wrap_pi": _wrap_pi, "wrap_2pi": _wrap_2pi}
+def _sign(x):
+    """+1.0 for x >= 0, else -1.0 (the tack of a signed TWA or AWA: +1 starboard, DESIGN §4)."""
+    return 1.0 if x >= 0.0 else -1.0
+
+
+_COMPILED = {"wrap_pi": _wrap_pi, "wrap_2pi": _wrap_2pi, "sign": _sign}
 
 
 def __getattr__(name: str):
-    """``wrap_pi`` and ``wrap_2pi``, compiled with ``njit(cache=True)`` on first access (PEP 562)."""
+    """``wrap_pi``, ``wrap_2pi`` and ``sign``, compiled with ``njit(cache=True)`` on first access (PEP 562)."""
     if name in _COMPILED:
         from numba import njit
 
