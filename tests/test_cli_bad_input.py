@@ -320,3 +320,23 @@ def test_script_in_names_shows_literally_in_the_replay_page(tmp_path):
     assert code == 0, err
     page = (tmp_path / "o" / "race.html").read_text(encoding="utf-8")
     assert evil not in page and "alert(1)" in page  # present, but never as markup
+
+
+@pytest.mark.parametrize(
+    "path,value,needle",
+    [("payoff.t_end_s", math.inf, "payoff.t_end_s = inf: expected a number in (0, 604800] s"),
+     ("payoff.dmg_ref_s", math.inf, "payoff.dmg_ref_s = inf"),
+     ("alternatives.0.name", "x" * 200_000, "alternatives[0].name"),
+     ("outcomes.0.monte_carlo.replicates", 10**12, "replicates = 1000000000000"),
+     ("outcomes.0.probability", math.nan, "outcomes[0].probability = nan")],
+)
+def test_an_absurd_experiment_value_is_refused_before_anything_sails(tmp_path, path, value, needle):
+    """An experiment payoff t_end_s = inf was an OverflowError; a sweep with dmg_ref_s = inf sailed every
+    chunk and then failed naming ``duration``."""
+    import tomllib
+
+    exp = tomllib.loads((DATA / "exp_tiny.toml").read_text())
+    p = write_toml(tmp_path / "e.toml", edited(exp, path, value))
+    refused("validate", p, needle=needle)
+    refused("sweep", p, "-o", tmp_path / "s", needle=needle)
+    assert not (tmp_path / "s").exists()

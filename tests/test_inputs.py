@@ -13,13 +13,14 @@ from layline.inputs import Between, IsoTime, Text, parse_iso_time, parse_toml, r
 
 
 def _input_models():
-    """Every pydantic model a user's file is validated with (scenario, wind, course, crew, yacht)."""
+    """Every pydantic model a user's file is validated with (scenario, wind, course, crew, yacht, experiment)."""
     from layline import course, scenario
     from layline.crew import helmsman, navigator, trimmer
+    from layline.experiment import schema
     from layline.wind import spec
     from layline.yacht import params
 
-    mods = (scenario, spec, course, helmsman, navigator, trimmer, params)
+    mods = (scenario, spec, course, helmsman, navigator, trimmer, params, schema)
     found = []
     for m in mods:
         for obj in vars(m).values():
@@ -30,7 +31,8 @@ def _input_models():
 
 # the tables and free-form values an input model hands on to another validated parser (checked there)
 HANDED_ON = {("Scenario", "wind"), ("Scenario", "course"), ("BoatSpec", "strategy"), ("BoatSpec", "helmsman"),
-             ("BoatSpec", "trimmer")}
+             ("BoatSpec", "trimmer"), ("Factor", "levels"), ("Alternative", "overrides"), ("Outcome", "wind"),
+             ("Experiment", "base")}
 
 
 def _leaves(tp, meta=()):
@@ -55,7 +57,7 @@ def test_every_number_and_string_of_every_input_table_is_bounded():
     """A float or int field without a Between, or a str field without a Text/IsoTime or pattern, is the
     hole through which NaN, inf, 1e308 or a NUL character got in (issue 21's 33 absurd inputs)."""
     models = _input_models()
-    assert len(models) >= 20, [m.__name__ for m in models]
+    assert len(models) >= 28, [m.__name__ for m in models]
     holes = []
     for model in models:
         for name, f in model.model_fields.items():

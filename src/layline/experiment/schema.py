@@ -32,15 +32,20 @@ import hashlib
 import json
 import math
 from pathlib import Path
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from layline import scenario as scn
 from layline.errors import ConfigError
-from layline.inputs import parse_toml, read_text, read_toml, validation_message
+from layline.inputs import PATH_CHARS, TEXT_CHARS, Between, Text, parse_toml, read_text, read_toml, validation_message
 
 PROBABILITY_TOL = 1e-9
+MAX_RUNS = 10_000_000  # runs of one experiment (the design lists them; a sweep of more is not one machine's)
+# the bounds of every number (docs/inputs.md): times within a race (scn.DURATION_MAX), directions within a turn
+Time = Annotated[float, Between(0.0, scn.DURATION_MAX, "s")]
+PosTime = Annotated[float, Between(0.0, scn.DURATION_MAX, "s", lo_open=True)]
+Name = Annotated[str, Text(min_chars=1)]
 _BOAT_SHORTHANDS = ("strategy", "helmsman", "trimmer", "start", "yacht", "color")
 _TOP = ("name", "description", "simulation", "wind", "course", "boats")
 
@@ -55,40 +60,40 @@ Level = float | int | str | bool
 class Factor(_M):
     """One factor of the full-factorial design: a scenario field and its levels."""
 
-    name: str = Field(min_length=1, pattern=r"^[A-Za-z_][A-Za-z0-9_]*$")
-    field: str = Field(min_length=1)
-    levels: list[Level] = Field(min_length=1)
+    name: Annotated[str, Text(min_chars=1)] = Field(pattern=r"^[A-Za-z_][A-Za-z0-9_]*$")
+    field: Annotated[str, Text(min_chars=1)]
+    levels: list[Level] = Field(min_length=1, max_length=1000)  # each level is validated in its variant
 
 
 class Alternative(_M):
     """A choice of the decider: a name and the scenario overrides that make it."""
 
-    name: str = Field(min_length=1)
-    overrides: dict[str, Any] = Field(default_factory=dict)
+    name: Name
+    overrides: dict[str, Any] = Field(default_factory=dict)  # each override is validated in its variant
 
 
 class MonteCarlo(_M):
     """Replicates of a stochastic wind; replicate r's wind seed is SeedSequence(seed).spawn(replicates)[r]."""
 
-    replicates: int = Field(ge=1, le=10_000_000)
-    seed: int = Field(ge=0)
+    replicates: Annotated[int, Between(1, MAX_RUNS)]
+    seed: Annotated[int, Between(0, 2**63 - 1)]
 
 
 class Outcome(_M):
     """A weather outcome: a wind table merged into the base wind, or Monte-Carlo replicates of it."""
 
-    name: str = Field(min_length=1)
-    wind: dict[str, Any] = Field(default_factory=dict)
-    probability: float | None = None
+    name: Name
+    wind: dict[str, Any] = Field(default_factory=dict)  # validated merged into the base wind
+    probability: Annotated[float, Between(0.0, 1.0)] | None = None
     monte_carlo: MonteCarlo | None = None
 
 
 class WindClass(_M):
     """A class of the classifier: the direction change over each interval lies in [min_deg, max_deg)."""
 
-    name: str = Field(min_length=1)
-    min_deg: list[float]
-    max_deg: list[float]
+    name: Name
+    min_deg: list[Annotated[float, Between(-360.0, 360.0, "deg")]] = Field(max_length=100)
+    max_deg: list[Annotated[float, Between(-360.0, 360.0, "deg")]] = Field(max_length=100)
 
 
 class Classifier(_M):
@@ -99,9 +104,9 @@ class Classifier(_M):
     """
 
     kind: Literal["twd_change"] = "twd_change"
-    reference_s: float
-    times_s: list[float] = Field(min_length=1)
-    classes: list[WindClass] = Field(min_length=1)
+    reference_s: Time
+    times_s: list[Time] = Field(min_length=1, max_length=100)
+    classes: list[WindClass] = Field(min_length=1, max_length=100)
 
     @model_validator(mode="after")
     def _shape(self):
@@ -117,27 +122,27 @@ class Payoff(_M):
     """How a run becomes a payoff (higher is better)."""
 
     kind: Literal["dmg_eq6", "elapsed", "rank", "gain_over"] = "dmg_eq6"
-    boat: str | None = None  # the boat whose payoff counts (default: the first)
-    t0_s: float = Field(default=0.0, ge=0.0)
-    t_end_s: float | None = Field(default=None, gt=0.0)
-    dmg_ref_s: float | None = Field(default=None, gt=0.0)  # DMG* = u0 * dmg_ref_s (default t_end - t0)
-    reference: str | None = None  # gain_over: the reference alternative
+    boat: Name | None = None  # the boat whose payoff counts (default: the first)
+    t0_s: Time = 0.0
+    t_end_s: PosTime | None = None
+    dmg_ref_s: PosTime | None = None  # DMG* = u0 * dmg_ref_s (default t_end - t0)
+    reference: Name | None = None  # gain_over: the reference alternative
     measure: Literal["dmg", "elapsed"] = "dmg"  # gain_over: of what
-    dnf_elapsed_s: float | None = Field(default=None, gt=0.0)  # elapsed time charged to a non-finisher
+    dnf_elapsed_s: PosTime | None = None  # elapsed time charged to a non-finisher
 
 
 class Experiment(_M):
     """A validated experiment (see the module docstring); ``base_scenario`` is the resolved base table."""
 
-    name: str = "experiment"
-    description: str = ""
-    base: str | dict[str, Any]
-    factors: list[Factor] = Field(default_factory=list)
-    alternatives: list[Alternative] = Field(min_length=1)
-    outcomes: list[Outcome] = Field(min_length=1)
+    name: Name = "experiment"
+    description: Annotated[str, Text(TEXT_CHARS, lines=True)] = ""
+    base: Annotated[str, Text(PATH_CHARS, min_chars=1)] | dict[str, Any]  # a table: validated as a scenario
+    factors: list[Factor] = Field(default_factory=list, max_length=20)
+    alternatives: list[Alternative] = Field(min_length=1, max_length=1000)
+    outcomes: list[Outcome] = Field(min_length=1, max_length=1000)
     classifier: Classifier | None = None
     payoff: Payoff = Payoff()
-    chunk_runs: int = Field(default=500, ge=1)  # runs per chunk of a sweep
+    chunk_runs: Annotated[int, Between(1, 1_000_000)] = 500  # runs per chunk of a sweep
     base_scenario: dict[str, Any] = Field(default_factory=dict, exclude=True)
     text: str = Field(default="", exclude=True)
 
@@ -222,6 +227,11 @@ def experiment_from_dict(
         exp = Experiment.model_validate(data)
     except ValidationError as exc:
         raise ConfigError(validation_message(exc, where)) from None
+    runs = math.prod(len(f.levels) for f in exp.factors) * len(exp.alternatives) * sum(
+        o.monte_carlo.replicates if o.monte_carlo is not None else 1 for o in exp.outcomes)
+    if runs > MAX_RUNS:
+        raise ConfigError(f"{where}: the design has {runs} runs (factor levels x alternatives x outcomes and "
+                          f"replicates): expected at most {MAX_RUNS}")
     for what, items in (
         ("factors", exp.factors),
         ("alternatives", exp.alternatives),
