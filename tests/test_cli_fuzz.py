@@ -38,6 +38,7 @@ def test_the_judge_tells_the_outcomes_apart(fuzz):
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(900)
 def test_quick_fuzz_every_case_is_a_result_or_one_line(fuzz):
     out = fuzz.run(64, seed=21)
     bad = {v: out[v] for v in ("traceback", "hang", "absurd", "lines", "code")}

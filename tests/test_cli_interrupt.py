@@ -70,6 +70,7 @@ def _last_line(text: str) -> str:
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(900)  # a cold compile cache compiles before the race or sweep gets going
 def test_ctrl_c_stops_a_race_within_2_s_and_keeps_the_earlier_results(tmp_path):
     sc = tomllib.loads((DATA / "small_race.toml").read_text())
     sc["simulation"]["duration_s"] = 8 * 3600.0
@@ -90,6 +91,7 @@ def test_ctrl_c_stops_a_race_within_2_s_and_keeps_the_earlier_results(tmp_path):
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(900)  # a cold compile cache compiles before the race or sweep gets going
 def test_ctrl_c_stops_a_sweep_within_2_s_and_keeps_the_chunks_written(tmp_path):
     import xarray as xr
 

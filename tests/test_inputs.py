@@ -190,3 +190,16 @@ def test_a_200000_character_value_is_quoted_in_part():
         scenario.scenario_from_dict(d)
     msg = str(info.value)
     assert len(msg) < 400 and "boats[0].name" in msg and "it has 200000" in msg
+
+
+def test_docs_inputs_md_lists_the_bounds_the_code_has():
+    """docs/inputs.md is written from the models by tools/inputs_doc.py; a bound changed without the page is
+    caught here (run ``python tools/inputs_doc.py``)."""
+    import importlib.util
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    spec = importlib.util.spec_from_file_location("inputs_doc", root / "tools" / "inputs_doc.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    assert (root / "docs" / "inputs.md").read_text(encoding="utf-8") == mod.render()

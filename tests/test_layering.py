@@ -56,6 +56,8 @@ LAYERS = {
     "io": 5,
     "viz": 5,
     "cli": 5,
+    "cli_guards": 5,
+    "cli_race": 5,
     "__main__": 5,
     "__init__": 0,
 }

@@ -1,16 +1,11 @@
 """The layline command line: a thin shell over library calls that turns errors into one line.
 
 Every command converts units at the edge (knots, degrees, nautical miles in; SI to the library),
-checks its numbers against their bounds and its output paths before any work, calls the library,
-and prints with rich. Every failure the user can cause is one line on stderr: a ``LaylineError``
-(bad input, an unwritable output) and a usage error (an unknown option or command, a missing
-argument, a value that is not a number) exit with code 2; Ctrl-C stops a command with code 130 and
-a line saying what was kept. Never a traceback. A race or sweep that would take more than a few
-minutes says so first and beyond ``HARD_LIMIT_S`` asks for ``--force``; the first run on a machine
-says that it compiles, and about how long that takes (with a spinner on a terminal).
-
-The command modules are imported inside each command, so ``layline --help``, ``yachts`` and
-``validate`` load neither the race kernel nor xarray, scipy or pandas.
+checks its numbers and output paths before any work, calls the library, and prints with rich. The
+guards (one-line errors, exit codes 2 and 130, bounds, notices before a long or a first run) are
+``layline.cli_guards``; ``validate`` and ``race`` are ``layline.cli_race``. Command modules are
+imported inside each command, so ``--help``, ``yachts`` and ``validate`` load no race kernel, xarray,
+scipy or pandas.
 """
 
 from __future__ import annotations
@@ -21,191 +16,38 @@ import sys
 from pathlib import Path
 
 import typer
-from rich.console import Console
-from typer.core import TyperGroup
 
-from layline.errors import Interrupted, LaylineError
-
-# the cost of a race, from benchmarks/bench_race.py: one acc-v5 with its crew sails a 900 s leg (18,000
-# steps) in 27 ms, 1.5 us a boat-step, recording included; 2 us leaves room for a loaded machine
-STEP_COST_S = 2.0e-6
-NOTICE_S = 120.0  # a race or sweep estimated to take longer says so before it starts
-HARD_LIMIT_S = 4 * 3600.0  # beyond this (or RECORD_LIMIT_BYTES of records) it needs --force
-RECORD_LIMIT_BYTES = 4.0e9
-POLAR_POINT_COST_S = 4.0e-3  # one (TWS, TWA) point of the VPP, all sail sets (the 7 x 32 YD-41 polar: 0.8 s)
-MAX_LIST = 200  # numbers in a comma-separated option
-MAX_WORKERS = 4 * (os.cpu_count() or 1)  # local worker processes of a sweep (more only slow it down)
-
-
-class _OneLineGroup(TyperGroup):
-    """Typer's group with every error the user can cause as one line (also under ``typer.testing.CliRunner``)."""
-
-    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
-        code = _run(lambda: super(_OneLineGroup, self).main(
-            args=args, prog_name="layline", complete_var=complete_var, standalone_mode=False, **extra))
-        if standalone_mode:
-            sys.exit(code)
-        return code
-
+from layline import cli_race
+from layline.cli_guards import (
+    MAX_WORKERS,
+    POLAR_POINT_COST_S,
+    STEP_COST_S,
+    OneLineGroup,
+    check_number,
+    cold,
+    console,
+    cost_notice,
+    err_console,
+    figure_path,
+    first_run,
+    kept,
+    parse_numbers,
+    say,
+)
+from layline.errors import Interrupted
 
 app = typer.Typer(
-    cls=_OneLineGroup,
+    cls=OneLineGroup,
     add_completion=False,
     no_args_is_help=True,
     pretty_exceptions_enable=False,
     help="layline: simulate a yacht and its crew, race a fleet, decide strategy.",
 )
-# rich sizes its tables to the terminal, and to 80 columns when writing to a pipe or a log, where the
-# results table (about 105 columns) would be cut to "31:…"; COLUMNS, when set, still rules
-_WIDTH = None if sys.stdout.isatty() or "COLUMNS" in os.environ else 132
-console = Console(width=_WIDTH)
-err_console = Console(stderr=True)
-
-
-def _say(text: str) -> None:
-    err_console.print(text, markup=False, highlight=False, soft_wrap=True)
-
-
-def _run(call) -> int:
-    """Run the click command; every failure the user can cause becomes one line on stderr and an exit code."""
-    try:
-        rv = call()
-    except Interrupted as exc:
-        _say(str(exc))
-        return 130
-    except LaylineError as exc:
-        _say(f"error: {exc}")
-        return 2
-    except KeyboardInterrupt:
-        _say("interrupted; nothing written")
-        return 130
-    except Exception as exc:
-        # click's exceptions (typer's vendored copy of click, or click itself): matched by their names
-        kinds = {c.__name__ for c in type(exc).__mro__}
-        ctx = getattr(exc, "ctx", None)
-        if "NoArgsIsHelpError" in kinds:
-            typer.echo(ctx.get_help() if ctx is not None else exc.format_message())
-            return 0
-        if "Abort" in kinds:
-            _say("interrupted; nothing written")
-            return 130
-        if "ClickException" not in kinds:
-            raise
-        msg = " ".join(exc.format_message().split())
-        if "UsageError" in kinds:
-            cmd = ctx.command_path if ctx is not None else "layline"
-            _say(f"error: {cmd}: {msg} (see '{cmd} --help')")
-        else:
-            _say(f"error: {msg}")
-        return 2
-    return rv if isinstance(rv, int) else 0
 
 
 @app.callback()
 def _root() -> None:
     """layline: simulate a yacht and its crew, race a fleet, decide strategy."""
-
-
-# --- numbers and paths at the edge ------------------------------------------------------------
-
-
-def _check(field: str, value, lo: float, hi: float, unit: str = "", *, lo_open: bool = False, whole: bool = False):
-    """A CLI number within its range (finite), else a ConfigError naming the option, the value and the range."""
-    from layline.inputs import Between
-
-    return Between(lo, hi, unit, lo_open=lo_open).check(field, value, whole=whole)
-
-
-def parse_float_list(text: str | None, field: str, lo: float = -1e300, hi: float = 1e300, unit: str = "",
-                     *, lo_open: bool = False) -> list[float] | None:
-    """Parse ``"4,6,8"`` into floats, each finite and in range, at most ``MAX_LIST`` of them; a bad item is
-    a ConfigError naming the option."""
-    from layline.errors import field_error
-
-    if text is None:
-        return None
-    items = [s.strip() for s in text.split(",") if s.strip()]
-    if not items:
-        raise field_error(field, text, "a comma-separated list of numbers")
-    if len(items) > MAX_LIST:
-        raise field_error(field, f"{len(items)} numbers", f"at most {MAX_LIST}")
-    out = []
-    for s in items:
-        try:
-            v = float(s)
-        except ValueError:
-            raise field_error(field, s, "a number in a comma-separated list") from None
-        out.append(_check(field, v, lo, hi, unit, lo_open=lo_open))
-    return out
-
-
-def _figure_file(path: Path, field: str) -> Path:
-    """A figure's output path: a suffix matplotlib writes, a place that can be written."""
-    from layline.errors import field_error
-    from layline.files import check_file
-
-    formats = (".png", ".pdf", ".svg", ".svgz", ".eps", ".ps", ".jpg", ".jpeg", ".tif", ".tiff", ".webp")
-    if path.suffix.lower() not in formats:
-        raise field_error(field, str(path), f"a name ending in one of {', '.join(formats)}")
-    return check_file(path, field)
-
-
-def _kept(path: Path, existed: bool) -> str:
-    return f"{path} unchanged" if existed else "nothing written"
-
-
-@contextlib.contextmanager
-def _first_run(cold: bool, what: str, seconds: str):
-    """Before a compile on a cold cache: one line saying so and about how long (a spinner on a terminal);
-    nothing when the cache is warm. Yields a function that stops the spinner."""
-    if not cold:
-        yield lambda: None
-        return
-    from layline import _cache_root, source_digest
-
-    where = _cache_root(source_digest())
-    _say(f"first run of this layline: compiling {what} into {where}, about {seconds} (once; later runs start "
-         "at once)")
-    status = err_console.status(f"compiling {what}…", spinner="dots") if err_console.is_terminal else None
-    if status is not None:
-        status.start()
-    stopped = []
-
-    def stop():
-        if status is not None and not stopped:
-            stopped.append(True)
-            status.stop()
-
-    try:
-        yield stop
-    finally:
-        stop()
-
-
-def _vpp_cold() -> bool:
-    """Whether the VPP's compiled solver is missing from layline's compile cache."""
-    cache = os.environ.get("NUMBA_CACHE_DIR")
-    if not cache:
-        return False
-    tag = f"py{sys.version_info.major}{sys.version_info.minor}"
-    return next(Path(cache).glob(f"*/vpp.solve_grid-*.{tag}.nbi"), None) is None
-
-
-def _cost(what: str, seconds: float, record_bytes: float, force: bool, detail: str) -> None:
-    """Say what a long job costs before it starts; beyond the hard limits refuse it unless ``force``."""
-    from layline.errors import ConfigError
-
-    def hm(s):
-        return f"{s / 3600.0:.1f} h" if s >= 3600.0 else f"{s / 60.0:.0f} min" if s >= 60.0 else f"{s:.0f} s"
-
-    big = seconds > HARD_LIMIT_S or record_bytes > RECORD_LIMIT_BYTES
-    if big and not force:
-        raise ConfigError(
-            f"{what}: {detail}: about {hm(seconds)} and {record_bytes / 1e9:.1f} GB of records on this machine's "
-            f"benchmark figures: expected at most {hm(HARD_LIMIT_S)} and {RECORD_LIMIT_BYTES / 1e9:.0f} GB, or "
-            "--force to run it anyway")
-    if seconds > NOTICE_S or big:
-        _say(f"{what}: {detail}: about {hm(seconds)} on this machine's benchmark figures")
 
 
 # --- commands: each block below is self-contained -------------------------------------------
@@ -265,16 +107,16 @@ def polar(
     from layline.files import check_file
 
     # every argument and output path checked before the yacht is read or a point is solved
-    tws_kn = parse_float_list(tws, "--tws", 0.0, 60.0, "kn", lo_open=True)
-    twa_deg = parse_float_list(twa, "--twa", 0.0, 180.0, "deg")
+    tws_kn = parse_numbers(tws, "--tws", 0.0, 60.0, "kn", lo_open=True)
+    twa_deg = parse_numbers(twa, "--twa", 0.0, 180.0, "deg")
     if heel_max is not None:
-        _check("--heel-max", heel_max, 1.0, 60.0, "deg")
+        check_number("--heel-max", heel_max, 1.0, 60.0, "deg")
     if fmt not in ("csv", "opencpn", "qtvlm", "orc-csv", "expedition"):
         raise field_error("--format", fmt, "one of csv, opencpn, qtvlm, orc-csv, expedition")
     if output is not None:
         check_file(output, "--output")
     if plot is not None:
-        _figure_file(plot, "--plot")
+        figure_path(plot, "--plot")
 
     import numpy as np
     from rich.table import Table
@@ -287,7 +129,7 @@ def polar(
         warnings.simplefilter("always")
         y = load_yacht(yacht)
     for w in caught:
-        _say(f"warning: {w.message}")
+        say(f"warning: {w.message}")
     theirs = read_polar(compare, boat=boat) if compare is not None else None
     default_tws = theirs.tws_kn.tolist() if theirs is not None else [6, 8, 10, 12, 14, 16, 20]
     default_twa = theirs.twa_deg.tolist() if theirs is not None else [
@@ -298,14 +140,14 @@ def polar(
     hmax = math.radians(heel_max) if heel_max is not None else None
     points = len(tws_kn) * len(solve_twa)
     if points * POLAR_POINT_COST_S > 30.0:
-        _say(f"polar: {points} points, about {points * POLAR_POINT_COST_S:.0f} s")
+        say(f"polar: {points} points, about {points * POLAR_POINT_COST_S:.0f} s")
     try:
-        with _first_run(_vpp_cold(), "the VPP solver", "10-40 s"):
+        with first_run(cold("vpp.solve_grid"), "the VPP solver", "20-60 s"):
             from layline.vpp import polar as solve_polar
 
             p = solve_polar(y, np.asarray(tws_kn) * KNOT, np.radians(solve_twa), heel_max=hmax)
     except KeyboardInterrupt:
-        raise Interrupted(f"interrupted; {_kept(output, output.exists()) if output else 'nothing written'}") \
+        raise Interrupted(f"interrupted; {kept(output, output.exists()) if output else 'nothing written'}") \
             from None
     bsp = p.speed_kn().T  # (n_twa, n_tws)
     if len(solve_twa) < len(twa_deg):  # TWA 0: head to wind, no drive
@@ -330,7 +172,7 @@ def polar(
     console.print(t)
     if not p.feasible.all():
         bad = [(tws_kn[i], solve_twa[j]) for i, j in zip(*np.nonzero(~p.feasible))]
-        _say(f"warning: no equilibrium within the heel and rudder limits at (TWS kn, TWA deg) {bad}")
+        say(f"warning: no equilibrium within the heel and rudder limits at (TWS kn, TWA deg) {bad}")
     if theirs is not None:
         ds = compare_polars(table, theirs)
         diff = ds["diff_pct"].to_pandas()
@@ -394,11 +236,11 @@ def decide_cmd(
 
     from layline.decision import PayoffMatrix, decide_all
 
-    _check("--alpha", alpha, 0.0, 1.0)
+    check_number("--alpha", alpha, 0.0, 1.0)
     if risk_aversion is not None:
-        _check("--risk-aversion", risk_aversion, -1e6, 1e6, "1/payoff")
+        check_number("--risk-aversion", risk_aversion, -1e6, 1e6, "1/payoff")
     m = PayoffMatrix.from_csv(matrix)
-    p = parse_float_list(probabilities, "--probabilities")  # the library names the outcome of a bad one
+    p = parse_numbers(probabilities, "--probabilities")  # the library names the outcome of a bad one
     names = None if criterion.strip().lower() == "all" else [c for c in criterion.split(",") if c.strip()]
     report = decide_all(m, p, alpha=alpha, risk_aversion=risk_aversion, criteria=names)
     if as_json:
@@ -442,36 +284,30 @@ def decide_cmd(
 
 @app.command("casestudy")
 def casestudy_cmd(
-    output: Path = typer.Option(
-        Path("casestudy"), "-o", "--output", help="Directory for the JSON, report and figures."
-    ),
+    output: Path = typer.Option(Path("casestudy"), "-o", "--output", help="Directory for the JSON, report, figures."),
 ) -> None:
     """The seed paper's case study (§6): tack, do not tack or delay on a 10° header; payoffs and criteria."""
     import time as _time
 
+    from layline import precompile
     from layline.files import check_dir
 
     check_dir(output, "--output", files=("casestudy.json", "casestudy.md"))
-
-    from layline import precompile
-
-    cold = precompile.cold()
+    is_cold = precompile.cold()
     precompile.start()  # on a cold compile cache a second process compiles the crew meanwhile
 
     from rich.markup import escape
     from rich.table import Table
 
     t0 = _time.perf_counter()
-    existed = (output / "casestudy.json").exists()
     try:
-        with _first_run(cold, "the race kernel", "10-60 s"):
+        with first_run(is_cold, "the race kernel", "10-60 s"):
             from layline.experiment import casestudy
             from layline.viz.casestudy import case_study_figures
 
             out = casestudy(output, figures=case_study_figures)
-    except KeyboardInterrupt:
-        raise Interrupted(f"interrupted; {output} may hold some of the new files" if existed or output.exists()
-                          else "interrupted; nothing written") from None
+    except KeyboardInterrupt:  # each file is written whole (layline.files), or not at all
+        raise Interrupted(f"interrupted; the files of {output} written so far are whole, the rest unchanged") from None
     for e in out["combinations"]:
         t = Table(title=f"awa_ref {e['awa_ref_deg']:g}°, tws {e['tws_ms']:g} m/s: ours (seed {e['seed']['table']})")
         t.add_column("alternative")
@@ -487,53 +323,6 @@ def casestudy_cmd(
     failed = [k for k, v in out["checks"].items() if v is False]
     console.print(f"seed findings not reproduced: {', '.join(failed) if failed else 'none'}", markup=False)
     console.print(f"written to {output} ({_time.perf_counter() - t0:.1f} s)", markup=False)
-
-
-def _scheduler_client(address: str):
-    """A ``distributed.Client`` on a scheduler address; one ConfigError line within a few seconds when the
-    address is not one or nobody answers there."""
-    import re
-
-    from layline.errors import ConfigError, field_error
-
-    if not re.fullmatch(r"(?:(?:tcp|tls|ws|wss|inproc|ucx)://)?[\w.\-\[\]:]+:\d{1,5}", address.strip()):
-        raise field_error("--scheduler", address, "a dask scheduler address such as tcp://127.0.0.1:8786")
-    import logging
-
-    from distributed import Client
-
-    for name in ("distributed", "tornado", "asyncio"):
-        logging.getLogger(name).setLevel(logging.CRITICAL)
-    try:
-        return Client(address.strip(), timeout="3s")
-    except (OSError, TimeoutError, ValueError) as exc:
-        why = " ".join(str(exc).split())[:160] or type(exc).__name__
-        raise ConfigError(f"--scheduler = {address!r}: no dask scheduler answers there within 3 s ({why}): "
-                          "expected a running scheduler (`dask scheduler`), or no --scheduler for a local cluster") \
-            from None
-
-
-def check_experiment(exp) -> None:
-    """Reject what the sweep's build would, before a worker starts: ``scenario.check`` (the course laid, a
-    gridded wind's file read and covering the course, a wind at every start) on the base scenario with
-    every factor level, alternative and outcome (each at least once, not their product)."""
-    from layline import scenario as scn
-    from layline.experiment import RunSpec, variant
-
-    n = max([len(exp.alternatives), len(exp.outcomes), *[len(f.levels) for f in exp.factors]])
-    seen = set()
-    for k in range(n):
-        rs = RunSpec(0, tuple(k % len(f.levels) for f in exp.factors), k % len(exp.alternatives),
-                     k % len(exp.outcomes), 0)
-        key = (rs.combo, rs.alternative, rs.outcome)
-        if key in seen:
-            continue
-        seen.add(key)
-        parts = [f"{f.name}={f.levels[j]!r}" for f, j in zip(exp.factors, rs.combo, strict=True)]
-        parts += [f"alternative {exp.alternatives[rs.alternative].name}", f"outcome {exp.outcomes[rs.outcome].name}"]
-        where = f"{exp.name} ({', '.join(parts)})"
-        sc = scn.scenario_from_dict(variant(exp, rs), where=where)
-        _in_file(where, scn.check, sc)
 
 
 @app.command("sweep")
@@ -552,11 +341,11 @@ def sweep_cmd(
     """Sail an experiment's runs in chunks on dask.distributed; resumable; writes DIR/results.nc."""
     from layline.files import check_dir
 
-    _check("--workers", workers, 1, MAX_WORKERS, whole=True)
+    check_number("--workers", workers, 1, MAX_WORKERS, whole=True)
     if chunk_runs is not None:
-        _check("--chunk-runs", chunk_runs, 1, 1_000_000, whole=True)
+        check_number("--chunk-runs", chunk_runs, 1, 1_000_000, whole=True)
     if stop_after is not None:
-        _check("--stop-after", stop_after, 1, 1_000_000, whole=True)
+        check_number("--stop-after", stop_after, 1, 1_000_000, whole=True)
     check_dir(output, "--output", files=("results.nc", "manifest.json", "chunks.log"))
     if (output / "chunks").exists() and not (output / "chunks").is_dir():
         from layline.files import OutputError
@@ -568,21 +357,23 @@ def sweep_cmd(
     from layline import precompile
     from layline import scenario as scn
     from layline.experiment import load_experiment, n_runs, sweep
+    from layline.experiment.design import check as check_design
+    from layline.experiment.sweep import connect
 
     exp = load_experiment(experiment)
-    check_experiment(exp)
+    check_design(exp)
     base = scn.size(scn.scenario_from_dict(exp.base_scenario, where=str(experiment)))
     runs = n_runs(exp)
     seconds = runs * base.boat_steps * STEP_COST_S / (1 if scheduler else workers)
-    _cost(f"sweep {exp.name}", seconds, 0.0, force,
+    cost_notice(f"sweep {exp.name}", seconds, 0.0, force,
           f"{runs} runs x {base.boats} boats x {base.steps} steps")
     address = scheduler
     if address is None:
         import dask
 
         address = dask.config.get("scheduler-address", None)
-    client = _scheduler_client(address) if address else None
-    cold = precompile.cold() and client is None
+    client = connect(address) if address else None
+    is_cold = precompile.cold() and client is None
     counts = {"done": 0, "total": None}
     try:
         with Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
@@ -594,8 +385,8 @@ def sweep_cmd(
                 counts.update(done=done, total=total)
                 prog.update(task, completed=done, total=total, runs=f"runs {runs_done}/{runs_total}")
 
-            if cold:
-                _say("first run of this layline: the workers compile the race kernel, about 10-60 s (once)")
+            if is_cold:
+                say("first run of this layline: the workers compile the race kernel, about 10-60 s (once)")
             res = sweep(exp, output, client=client, workers=workers, resume=resume, chunk_runs=chunk_runs,
                         stop_after=stop_after, progress=tick)
     except KeyboardInterrupt:
@@ -651,11 +442,11 @@ def export_cmd(
     from layline.files import check_file
 
     if run is not None:
-        _check("--run", run, 0, 10_000_000, whole=True)
+        check_number("--run", run, 0, 10_000_000, whole=True)
     if interval is not None:
-        _check("--interval", interval, 0.0, 86400.0, "s", lo_open=True)
+        check_number("--interval", interval, 0.0, 86400.0, "s", lo_open=True)
     if magvar is not None:
-        _check("--magvar", magvar, -180.0, 180.0, "deg")
+        check_number("--magvar", magvar, -180.0, 180.0, "deg")
     check_file(output, "--output")
 
     from layline.io.export import export_results
@@ -700,10 +491,10 @@ def plot_cmd(
     kinds = ("track", "history", "fleet")
     if kind not in kinds:
         raise field_error("--kind", kind, f"one of {', '.join(kinds)}")
-    _check("--run", run, 0, 10_000_000, whole=True)
+    check_number("--run", run, 0, 10_000_000, whole=True)
     if at is not None:
-        _check("--time", at, 0.0, 1.0e6, "s")
-    _figure_file(output, "--output")
+        check_number("--time", at, 0.0, 1.0e6, "s")
+    figure_path(output, "--output")
 
     from layline.viz import race as plots
     from layline.viz.figure import save
@@ -730,8 +521,8 @@ def replay_cmd(
     """Write the self-contained 3D replay page of a race (and optionally its X3D scene)."""
     from layline.files import check_file
 
-    _check("--run", run, 0, 10_000_000, whole=True)
-    _check("--rate-hz", rate_hz, 0.0, 50.0, "Hz", lo_open=True)
+    check_number("--run", run, 0, 10_000_000, whole=True)
+    check_number("--rate-hz", rate_hz, 0.0, 50.0, "Hz", lo_open=True)
     check_file(output, "--output")
     if x3d is not None:
         check_file(x3d, "--x3d")
@@ -763,10 +554,10 @@ def animate_cmd(
     """Animate the race seen from above, with a clock, as a GIF (pillow) or an MP4 (ffmpeg)."""
     from layline.files import check_file
 
-    _check("--run", run, 0, 10_000_000, whole=True)
-    _check("--fps", fps, 1.0, 60.0)
-    _check("--speed", speed, 0.0, 10_000.0, lo_open=True)
-    _check("--dpi", dpi, 10.0, 600.0)
+    check_number("--run", run, 0, 10_000_000, whole=True)
+    check_number("--fps", fps, 1.0, 60.0)
+    check_number("--speed", speed, 0.0, 10_000.0, lo_open=True)
+    check_number("--dpi", dpi, 10.0, 600.0)
     check_file(output, "--output")
 
     from layline.viz.animate import animate_race
@@ -775,143 +566,13 @@ def animate_cmd(
     try:
         path = animate_race(ds, output, run=run, fps=fps, speed=speed, boats=_boat_option(boat), dpi=dpi)
     except KeyboardInterrupt:
-        raise Interrupted(f"interrupted; {_kept(output, output.exists())}") from None
+        raise Interrupted(f"interrupted; {kept(output, output.exists())}") from None
     console.print(f"animation written to {path}", markup=False, highlight=False)
 
-# [commands: race]
+# [commands: race] (layline.cli_race)
 
-
-def _is_experiment(path: Path) -> bool:
-    """Whether a TOML file is an experiment (it has ``base`` and ``alternatives``) rather than a scenario."""
-    from layline.inputs import read_toml
-
-    data, _ = read_toml(path, "file")
-    return "base" in data and "alternatives" in data
-
-
-@app.command()
-def validate(path: Path = typer.Argument(..., help="a scenario or an experiment TOML file")) -> None:
-    """Check a scenario file as `layline race` would, without sailing it: every table, yacht and crew
-    setting, the course laid, the wind built (a gridded file read) and a wind at every boat's start;
-    an experiment file as `layline sweep` would (every factor level, alternative and outcome, each
-    checked as a scenario); the first problem found as one line."""
-    if _is_experiment(path):
-        from layline.experiment import load_experiment, n_runs
-
-        exp = load_experiment(path)
-        check_experiment(exp)
-        console.print(f"{path}: valid experiment {exp.name!r} with {n_runs(exp)} runs", markup=False,
-                      highlight=False)
-        return
-    from layline.scenario import check, load, size
-
-    sc = load(path)
-    _in_file(path, check, sc)
-    n = size(sc)
-    console.print(f"{path}: valid scenario {sc.name!r} with {len(sc.boats)} boats, {n.steps} steps "
-                  f"(about {max(1.0, n.boat_steps * STEP_COST_S):.0f} s to sail)", markup=False, highlight=False)
-
-
-def _in_file(path: Path | str | None, fn, *args):
-    """``fn(*args)`` with a ConfigError's line led by the scenario file it came from (as ``load``'s are)."""
-    from layline.errors import ConfigError
-
-    try:
-        return fn(*args)
-    except ConfigError as exc:
-        if path is None or str(exc).startswith(f"{path}:"):
-            raise
-        raise ConfigError(f"{path}: {exc}") from None
-
-
-def _race_table(ds, title: str):
-    import math
-
-    from rich.table import Table
-
-    from layline.results import summary_table
-
-    df = summary_table(ds)
-    legs = [c for c in df.columns if c.startswith("leg")]
-    t = Table(title=title)
-    for col in ["pos", "boat", "status", "finish", *[f"leg {c[3:-2]}" for c in legs], "tacks", "gybes", "sailed nm"]:
-        t.add_column(col, justify="right" if col not in ("boat", "status") else "left")
-
-    def mmss(v):
-        return "" if not math.isfinite(v) else f"{int(v // 60)}:{v % 60:04.1f}"
-
-    for _, r in df.iterrows():
-        t.add_row(str(r["position"]), r["boat"], r["status"], mmss(r["finish_time_s"]), *[mmss(r[c]) for c in legs],
-                  str(r["tacks"]), str(r["gybes"]), f"{r.get('distance_nm', float('nan')):.2f}")
-    return t
-
-
-@app.command()
-def race(
-    scenario: Path | None = typer.Argument(None, help="a scenario TOML file (default: the embedded default race)"),
-    output: Path = typer.Option(Path("out"), "-o", "--output", help="directory for results.nc (and the replay)"),
-    replay: bool = typer.Option(False, "--replay", help="also write DIR/race.html, the 3D replay"),
-    force: bool = typer.Option(False, "--force", help="Sail a race beyond the size limit (see the README)."),
-) -> None:
-    """Sail a race: a fleet of yachts and crews round the course; writes DIR/results.nc."""
-    import time as _time
-
-    from layline.files import check_dir
-
-    files = ("results.nc", "race.html") if replay else ("results.nc",)
-    check_dir(output, "--output", files=files)
-    results_path = Path(output) / "results.nc"
-    existed = results_path.exists()
-
-    from layline import precompile
-    from layline import scenario as scn
-
-    sc = scn.load(scenario) if scenario is not None else scn.default()
-    n = scn.size(sc)
-    from layline.kernel.record import TRACK_VARS
-
-    # the records (float64 per variable and sample), held twice while the dataset is built
-    _cost(f"race {sc.name}", n.boat_steps * STEP_COST_S, n.boats * n.records * len(TRACK_VARS) * 8 * 2.0, force,
-          f"{n.boats} boats x {n.steps} steps, {n.records} samples a boat")
-    cold = precompile.cold()
-    precompile.start()  # on a cold compile cache a second process compiles the crew meanwhile
-
-    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
-
-    t0 = _time.perf_counter()
-    try:
-        with _first_run(cold, "the race kernel", "10-60 s") as compiled:
-            from layline.results import save, to_dataset
-
-            built = _in_file(scenario, scn.build, sc)
-            prog = Progress(TextColumn("[bold]{task.description}"), BarColumn(), TextColumn("{task.fields[clock]}"),
-                            TimeRemainingColumn(), console=err_console, transient=True)
-            task = prog.add_task(f"sailing {sc.name}", total=built.duration, clock="0:00")
-
-            def tick(t):
-                if not prog.live.is_started:
-                    compiled()
-                    prog.start()
-                prog.update(task, completed=t, clock=f"{int(t // 60)}:{int(t % 60):02d}")
-
-            try:
-                out = built.run(progress=tick)
-            finally:
-                prog.stop()
-        ds = to_dataset(out, built)
-        path = save(ds, results_path)
-    except KeyboardInterrupt:
-        raise Interrupted(f"interrupted; {_kept(results_path, existed)}") from None
-    console.print(_race_table(ds, f"{sc.name}: {len(built.boats)} boats"))
-    console.print(f"results written to {path} ({_time.perf_counter() - t0:.1f} s)", markup=False, highlight=False)
-    if replay:
-        from layline.viz.replay import write_replay
-
-        try:
-            html = write_replay(ds, Path(output) / "race.html")
-        except KeyboardInterrupt:
-            raise Interrupted(f"interrupted; {path} written, the replay not") from None
-        console.print(f"replay written to {html}", markup=False, highlight=False)
+app.command()(cli_race.validate)
+app.command()(cli_race.race)
 
 
 def main(argv: list[str] | None = None) -> int:

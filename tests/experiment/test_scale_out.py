@@ -66,6 +66,7 @@ def experiment(tmp_path):
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(1800)  # on a cold compile cache each worker compiles the race kernel (minutes, loaded)
 @pytest.mark.skipif(DASK is None, reason="the dask command line (dask scheduler, dask worker) is not installed")
 def test_a_sweep_on_a_scheduler_with_two_workers_equals_the_local_one_and_survives_a_killed_worker(
         tmp_path, experiment):

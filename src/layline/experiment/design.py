@@ -88,3 +88,32 @@ def wind_seed(exp: Experiment, rs: RunSpec, sim_seed: int):
     # the replicate-th child of SeedSequence(seed).spawn(replicates), made directly (spawning all of them
     # for every run cost 20 ms a run at 5000 replicates)
     return np.random.SeedSequence(o.monte_carlo.seed, spawn_key=(rs.replicate,))
+
+
+def check(exp: Experiment) -> None:
+    """Reject what a sweep's build would, before any worker starts (``layline validate`` and ``layline sweep``):
+    ``scenario.check`` (the course laid, a gridded wind's file read and covering the course, a wind at every
+    start) on the base scenario with every factor level, alternative and outcome, each at least once (the
+    k-th check takes level k of every factor, alternative k and outcome k, wrapped), not their product."""
+    from layline import scenario as scn
+    from layline.errors import ConfigError
+
+    n = max([len(exp.alternatives), len(exp.outcomes), *[len(f.levels) for f in exp.factors]])
+    seen = set()
+    for k in range(n):
+        rs = RunSpec(0, tuple(k % len(f.levels) for f in exp.factors), k % len(exp.alternatives),
+                     k % len(exp.outcomes), 0)
+        key = (rs.combo, rs.alternative, rs.outcome)
+        if key in seen:
+            continue
+        seen.add(key)
+        parts = [f"{f.name}={f.levels[j]!r}" for f, j in zip(exp.factors, rs.combo, strict=True)]
+        parts += [f"alternative {exp.alternatives[rs.alternative].name}", f"outcome {exp.outcomes[rs.outcome].name}"]
+        where = f"{exp.name} ({', '.join(parts)})"
+        sc = scn.scenario_from_dict(variant(exp, rs), where=where)
+        try:
+            scn.check(sc)
+        except ConfigError as exc:
+            if str(exc).startswith(f"{where}:"):
+                raise
+            raise ConfigError(f"{where}: {exc}") from None

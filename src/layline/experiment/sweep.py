@@ -124,7 +124,7 @@ def sweep(
 
             address = scheduler or dask.config.get("scheduler-address", None)
             if address:
-                own = client = Client(address)
+                own = client = connect(address)
             else:
                 from distributed import LocalCluster
 
@@ -191,6 +191,33 @@ def sweep(
             ds[v] = ds[v].astype(str)
     write_with(out_dir / "results.nc", lambda tmp: ds.to_netcdf(tmp, engine="netcdf4"), "the sweep results")
     return res
+
+
+CONNECT_TIMEOUT_S = 3.0  # a scheduler that does not answer in this time is not there
+
+
+def connect(address: str, timeout_s: float = CONNECT_TIMEOUT_S):
+    """A ``distributed.Client`` on a scheduler address; one ConfigError line within ``timeout_s`` when the
+    text is not an address or nobody answers there (``distributed`` alone retries for 30 s, then raises an
+    ``OSError`` through a traceback)."""
+    import re
+
+    from layline.errors import field_error
+
+    text = address.strip()
+    if not re.fullmatch(r"(?:(?:tcp|tls|ws|wss|inproc|ucx)://)?[\w.\-\[\]:]+:\d{1,5}", text):
+        raise field_error("--scheduler", address, "a dask scheduler address such as tcp://127.0.0.1:8786")
+    from distributed import Client
+
+    for name in ("distributed", "tornado", "asyncio"):
+        logging.getLogger(name).setLevel(logging.CRITICAL)
+    try:
+        return Client(text, timeout=f"{timeout_s:g}s")
+    except (OSError, TimeoutError, ValueError) as exc:
+        why = " ".join(str(exc).split())[:160] or type(exc).__name__
+        raise ConfigError(f"--scheduler = {address!r}: no dask scheduler answers there within {timeout_s:g} s "
+                          f"({why}): expected a running scheduler (`dask scheduler`), or no --scheduler for a "
+                          "local cluster") from None
 
 
 def _quiet_close(client) -> None:

@@ -44,6 +44,7 @@ if TYPE_CHECKING:  # xarray is imported where a polar becomes a DataArray: readi
     import xarray as xr
 
 GRID_HEADER_TOKENS = ("twa\\tws", "twa/tws", "twa")
+SPEED_MAX_KN = 100.0  # the largest true wind or boat speed a polar may hold [kn]
 READ_FORMATS = ("csv", "expedition", "orc-json", "orc-data")
 WRITE_FORMATS = ("csv", "opencpn", "qtvlm", "orc-csv", "expedition")
 # Names the reader also takes for the grid: every dialect is read by the same grammar.
@@ -83,9 +84,10 @@ class PolarTable:
             raise ConfigError(
                 f"polar {self.name!r}: empty axis (tws_kn {tws.size}, twa_deg {twa.size} values)"
             )
-        if not np.all(np.isfinite(tws)) or np.any(tws < 0) or np.any(np.diff(tws) <= 0):
+        if not np.all(np.isfinite(tws)) or np.any(tws < 0) or np.any(tws > SPEED_MAX_KN) or np.any(np.diff(tws) <= 0):
             raise ConfigError(
-                f"polar {self.name!r}: tws_kn = {tws.tolist()}: expected finite, >= 0, increasing"
+                f"polar {self.name!r}: tws_kn = {tws.tolist()[:20]}: expected finite, within 0-{SPEED_MAX_KN:g}, "
+                "increasing"
             )
         if not np.all(np.isfinite(twa)) or np.any(twa < 0) or np.any(twa > 180) or np.any(np.diff(twa) <= 0):
             raise ConfigError(
@@ -96,9 +98,11 @@ class PolarTable:
                 f"polar {self.name!r}: bsp_kn has shape {bsp.shape}: expected (n_twa, n_tws) = "
                 f"({twa.size}, {tws.size})"
             )
-        if np.any(np.isinf(bsp)) or np.any(bsp[np.isfinite(bsp)] < 0):
+        finite = bsp[np.isfinite(bsp)]
+        if np.any(np.isinf(bsp)) or np.any(finite < 0) or np.any(finite > SPEED_MAX_KN):
             raise ConfigError(
-                f"polar {self.name!r}: bsp_kn holds negative or infinite speeds: expected >= 0 or NaN"
+                f"polar {self.name!r}: bsp_kn holds negative, infinite or impossible speeds: expected "
+                f"0-{SPEED_MAX_KN:g} kn or NaN"
             )
         object.__setattr__(self, "tws_kn", tws)
         object.__setattr__(self, "twa_deg", twa)
