@@ -10,10 +10,10 @@ run on it (``validate``, ``polar``, ``decide``, ``replay``, ...) through typer's
 case that validates is also raced (scenario cases, ``--race``) where that is quick.
 
 Every case must end in exit 0 with a result, or exit 2 with exactly one line on stderr starting
-``error:`` (the first-run compile notice aside); never a traceback, never longer than ``LIMIT_S``
-of CPU time (``WALL_LIMIT_S`` on the clock: the machine may be loaded). A case whose mutation put a
-value outside every documented bound (NaN, inf, 1e308, a NUL character, 200,000 characters:
-``must_refuse``) must not be accepted.
+``error:`` (layline's first-run notice and ``warning:`` notes aside: a Python warning is a second
+line); never a traceback, never longer than ``LIMIT_S`` of CPU time (``WALL_LIMIT_S`` on the clock:
+the machine may be loaded). A case whose mutation put a value outside every documented bound (NaN,
+inf, 1e308, a NUL character, 200,000 characters: ``must_refuse``) must not be accepted.
 
     python tools/fuzz_inputs.py --cases 2000 --seed 1      # prints counts as JSON
     python tools/fuzz_inputs.py --cases 40 --show          # and the cases that failed
@@ -473,7 +473,9 @@ def judge(exit_code: int, stderr: str, exception: BaseException | None, seconds:
         return "hang"
     if exception is not None and not isinstance(exception, SystemExit):
         return "traceback"
-    lines = [ln for ln in stderr.splitlines() if ln.strip() and not ln.startswith(FIRST_RUN)]
+    # layline's own notes (the first-run notice, "warning: ..." lines of a yacht outside the DSYHS ranges)
+    # may come before a result or an error; anything else (a Python warning, a usage block) may not
+    lines = [ln for ln in stderr.splitlines() if ln.strip() and not ln.startswith((FIRST_RUN, "warning: "))]
     if exit_code == 0:
         return "absurd" if case.must_refuse else "ok"
     if exit_code == 2:
@@ -522,7 +524,7 @@ def run(n: int, seed: int, show: bool | str = False, race: bool = True) -> dict:
 
     from layline.cli import app
 
-    warnings.simplefilter("ignore")
+    warnings.simplefilter("default")  # a Python warning printed before an error counts against it ("lines")
     counts: dict[str, int] = {}
     by_kind: dict[str, dict[str, int]] = {}
     failures = []
