@@ -430,7 +430,8 @@ def _option_case(b: Bases, rng: random.Random, i: int) -> Case:
     elif k == 7:
         args = ["replay", str(b.results()), "--rate-hz", junk, "-o", f"o{i}.html"]
     elif k == 8:
-        args = ["animate", str(b.results()), "--dpi", junk, "-o", f"o{i}.gif"]
+        # few frames: an animation renders each one (seconds of CPU), whatever its input
+        args = ["animate", str(b.results()), "--dpi", junk, "-o", f"o{i}.gif", "--speed", "60", "--fps", "2"]
         must = must or junk == "1e6"
     elif k == 9:
         target = rng.choice(["/dev/null/x", "/proc/x", f"f{i}", ".", f"missing{i}/x.csv"])

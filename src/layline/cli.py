@@ -139,10 +139,14 @@ def polar(
     solve_twa = [a for a in twa_deg if a > 0.0]
     hmax = math.radians(heel_max) if heel_max is not None else None
     points = len(tws_kn) * len(solve_twa)
-    if points * POLAR_POINT_COST_S > 30.0:
+    long = points * POLAR_POINT_COST_S > 30.0
+    if long:
         say(f"polar: {points} points, about {points * POLAR_POINT_COST_S:.0f} s")
+    is_cold = cold("vpp.solve_grid")
+    busy = err_console.status(f"solving {points} points…") if long and not is_cold and err_console.is_terminal \
+        else contextlib.nullcontext()  # one compiled call: a spinner, not a bar
     try:
-        with first_run(cold("vpp.solve_grid"), "the VPP solver", "20-60 s"):
+        with first_run(is_cold, "the VPP solver", "20-60 s"), busy:
             from layline.vpp import polar as solve_polar
 
             p = solve_polar(y, np.asarray(tws_kn) * KNOT, np.radians(solve_twa), heel_max=hmax)
@@ -585,9 +589,8 @@ def _entry() -> None:
 
     code = main()
     precompile.stop()
-    # end without the interpreter's teardown: freeing the modules numba compiled took 0.4 s of a cold
-    # ``layline race``. Every file a command writes is closed when it returns (a sweep closes its dask
-    # cluster); the streams are flushed here.
+    # end without the interpreter's teardown (freeing numba's modules took 0.4 s of a cold race): every file
+    # a command writes is closed when it returns (a sweep closes its dask cluster); the streams flush here
     sys.stdout.flush()
     sys.stderr.flush()
     os._exit(code)
