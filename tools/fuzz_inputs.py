@@ -536,6 +536,9 @@ def run(n: int, seed: int, show: bool | str = False, race: bool = True) -> dict:
         (work / "base.csv").write_bytes(bases.matrix)
         (work / "base-exp.toml").write_bytes(toml_bytes(bases.experiment))
         runner = CliRunner()
+        # warm the compile cache first (the results base has sailed a race): a case's time is its own, not a
+        # first run's compile (which says so in one line and is timed in the README)
+        runner.invoke(app, ["polar", "yd41", "--tws", "10", "--twa", "90"])
         for case in cases(n, seed, bases):
             if not race:
                 case.race = False
