@@ -18,9 +18,9 @@ def _input_models():
     from layline.crew import helmsman, navigator, trimmer
     from layline.experiment import schema
     from layline.wind import spec
-    from layline.yacht import params
+    from layline.yacht import estimate, params
 
-    mods = (scenario, spec, course, helmsman, navigator, trimmer, params, schema)
+    mods = (scenario, spec, course, helmsman, navigator, trimmer, params, schema, estimate)
     found = []
     for m in mods:
         for obj in vars(m).values():

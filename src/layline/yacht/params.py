@@ -20,7 +20,16 @@ from typing import Annotated, Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from layline.errors import ConfigError
-from layline.inputs import TEXT_CHARS, Between, Text, parse_toml, problem, read_text, validation_message
+from layline.inputs import (
+    PATH_CHARS,
+    TEXT_CHARS,
+    Between,
+    Text,
+    parse_toml,
+    problem,
+    read_text,
+    validation_message,
+)
 from layline.units import RHO_WATER
 
 log = logging.getLogger(__name__)
@@ -42,6 +51,8 @@ AddedMass = _b(0.0, 1.0e7, "kg")
 AddedInertia = _b(0.0, 1.0e10, "kg m^2")
 Rate = _b(0.0, 90.0, "deg/s", lo_open=True)
 Name = Annotated[str, Text(min_chars=1)]
+Multiplier = _b(0.0, 100.0, lo_open=True)  # a fitted multiplier on an estimate
+ErrorPct = _b(-1000.0, 1000.0, "%")  # a fit's speed error
 
 
 class _Model(BaseModel):
@@ -66,6 +77,9 @@ class Hull(_Model):
     freeboard: _b(0.1, 5.0, "m")  # mean freeboard (sheer height above the waterline) [m]
     # upright residuary regression (physics.md §4.2)
     residuary: Literal["dsyhs2008", "dsyhs1998", "larsson-s3"] = "dsyhs2008"
+    # multiplies the regression's upright and heeled residuary resistance of the canoe body: 1 = the regression
+    # as published; a yacht fitted to a certificate's polar carries its fitted value (layline.fit)
+    residuary_factor: _b(0.0, 5.0, lo_open=True) = 1.0
 
 
 class Foil(_Model):
@@ -109,6 +123,12 @@ class Rig(_Model):
     fractionality: Fraction = 0.9  # IG/(P+BAD) style
     overlap: _b(0.0, 2.0, lo_open=True) = 1.0  # LPG / J
     mast_diameter: _b(0.0, 2.0, "m", lo_open=True) = 0.2  # EMDC [m]
+    # multiplies the upwind sail set's effective span h_eff (induced drag, physics.md §6.3): 1 = ORC 2013
+    # eq. 38 as coded; a yacht fitted to a certificate's polar carries its fitted value (layline.fit)
+    span_factor: _b(0.0, 3.0, lo_open=True) = 1.0
+    # the ORC sail coefficient tables (physics.md §6.2): the 2013 documentation's, or the ORC VPP 2026's as
+    # transcribed in python-vpp 1.0.0 (the ones nearer the VPP that computes today's certificates)
+    sail_tables: Literal["orc2013", "orc2026"] = "orc2013"
     x_ce: Lever = 0.0  # longitudinal position of the sail-plan CE relative to the CG, + forward [m]
     min_sheet_deg: _b(0.0, 30.0, "deg") = 4.0
     max_sheet_deg: Annotated[float, Between(10.0, 95.0, "deg", lo_open=True)] = 85.0
@@ -132,6 +152,8 @@ class Kite(_Model):
     kind: Literal["asymmetric", "symmetric", "code0"] = "asymmetric"
     area: _b(0.0, 3000.0, "m^2", lo_open=True)  # [m^2]
     vce: _b(0.0, 100.0, "m", lo_open=True)  # height of its centre of effort above the sheer [m]
+    # effective-span factor of the set with this kite (h_eff / (b + HBI)); default sails.KITE_HEFF [E]
+    heff: _b(0.0, 3.0, lo_open=True) | None = None
 
 
 class Stability(_Model):
@@ -186,6 +208,42 @@ class Crew(_Model):
     shift_time_s: _b(0.0, 60.0, "s", lo_open=True) = 4.0  # time to cross the boat in a tack
 
 
+class Estimated(_Model):
+    """One estimated value of a yacht file and the rule that gave it (``estimated`` list)."""
+
+    field: Annotated[str, Text(min_chars=1)]  # dotted name in the file (``hull.lwl``) or a group (``keel``)
+    rule: Annotated[str, Text(TEXT_CHARS, lines=True)] = ""  # the rule and its source
+
+
+class FittedParameter(_Model):
+    """One parameter fitted to a certificate's polar: a multiplier on the estimate, within physical bounds."""
+
+    name: Name
+    value: Multiplier  # the fitted multiplier (1 = the estimate)
+    lower: Multiplier
+    upper: Multiplier
+    at_bound: bool = False
+
+    @model_validator(mode="after")
+    def _within(self):
+        if not self.lower <= self.upper:
+            raise ValueError(f"lower = {self.lower} > upper = {self.upper}: expected lower <= upper")
+        if not self.lower - 1e-9 <= self.value <= self.upper + 1e-9:
+            raise ValueError(f"value = {self.value}: expected within [{self.lower}, {self.upper}]")
+        return self
+
+
+class Fit(_Model):
+    """How a yacht was fitted to an ORC certificate's polar (written by ``layline yacht fit``)."""
+
+    certificate: Annotated[str, Text(PATH_CHARS)] = ""  # the certificate it was fitted to (sail number, class, file)
+    tws_kn: list[_b(0.0, 100.0, "kn", lo_open=True)] = Field(default_factory=list, max_length=100)  # the fit's winds
+    parameters: list[FittedParameter] = Field(default_factory=list, max_length=100)
+    median_speed_error_pct: ErrorPct | None = None  # over the fitted winds
+    worst_speed_error_pct: ErrorPct | None = None
+    held_out_median_speed_error_pct: ErrorPct | None = None  # over the certificate's winds not used
+
+
 class Yacht(_Model):
     """A complete yacht description."""
 
@@ -201,8 +259,9 @@ class Yacht(_Model):
     stability: Stability
     mass: Mass = Mass()
     crew: Crew = Crew()
-    # names of the values that are estimates
-    estimated: list[Annotated[str, Text(TEXT_CHARS)]] = Field(default_factory=list, max_length=500)
+    # the values that are estimates: a name, or a name and the rule that gave it
+    estimated: list[Annotated[str, Text(TEXT_CHARS)] | Estimated] = Field(default_factory=list, max_length=500)
+    fit: Fit | None = None  # present when the yacht was fitted to a certificate's polar
 
     @field_validator("kites")
     @classmethod
@@ -296,11 +355,9 @@ def _read_yacht_text(name_or_path: str | Path) -> tuple[str, str]:
         f = resources.files("layline.yacht").joinpath("data", s + ".toml")
         return f.read_text(encoding="utf-8"), f"built-in yacht {s!r}"
     p = Path(s)
-    if p.suffix.lower() == ".toml" or p.exists():
+    if p.suffix.lower() == ".toml" or p.exists() or "/" in s or "\\" in s:
         if not p.is_file():
-            raise ConfigError(
-                f"yacht = {s!r}: no such file; expected a built-in name ({', '.join(builtin_names())}) or a TOML file"
-            )
+            raise ConfigError(f"yacht = {s!r}: no such file")
         return read_text(p, "yacht"), str(p)
     raise ConfigError(f"yacht = {s!r}: expected a built-in name ({', '.join(builtin_names())}) or a TOML file path")
 
