@@ -276,7 +276,7 @@ Point = tuple[Coord, Coord]
 Leg = Annotated[float, Between(0.0, 100.0, "nm", lo_open=True)]
 Short = Annotated[float, Between(0.0, 5.0, "nm", lo_open=True)]  # a line's or a gate's length
 Offset = Annotated[float, Between(0.0, 5.0, "nm")]
-Direction = Annotated[float, Between(-360.0, 360.0, "deg")]
+Direction = Annotated[float, Between(-720.0, 720.0, "deg")]
 Laps = Annotated[int, Between(1, 100)]
 Side = Literal["port", "starboard"]
 MIN_SEPARATION_M = 1.0  # marks closer than this are "on top of each other"

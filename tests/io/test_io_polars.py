@@ -129,7 +129,7 @@ def random_tables(draw):
     """Tables with increasing axes, speeds on a 2-decimal grid like real polars, and blank cells."""
     n_tws = draw(st.integers(1, 6))
     n_twa = draw(st.integers(1, 8))
-    tws = np.cumsum(draw(st.lists(st.integers(1, 80), min_size=n_tws, max_size=n_tws))) / 2.0
+    tws = np.cumsum(draw(st.lists(st.integers(1, 33), min_size=n_tws, max_size=n_tws))) / 2.0  # <= 99 kn
     twa = np.cumsum(draw(st.lists(st.integers(1, 40), min_size=n_twa, max_size=n_twa))) * 180.0 / 320.0
     cells = draw(st.lists(st.integers(-1, 3000), min_size=n_tws * n_twa, max_size=n_tws * n_twa))
     bsp = np.array(cells, float).reshape(n_twa, n_tws) / 100.0
@@ -268,7 +268,7 @@ def test_unknown_format_name_and_missing_file_are_config_errors(tmp_path, table)
         write_polar(table, tmp_path / "x", "xls")
     with pytest.raises(ConfigError, match="expected one of " + ", ".join(READ_FORMATS)):
         read_polar(write_polar(table, tmp_path / "x.csv"), "xls")
-    with pytest.raises(ConfigError, match="cannot read"):
+    with pytest.raises(ConfigError, match="no such file"):
         read_polar(tmp_path / "missing.csv")
 
 

@@ -51,7 +51,7 @@ from layline.wind import build_wind, parse_wind
                 "duration_s": 30,
                 "strength_kn": 2,
             },
-            r"^wind\.components\[0\]\.mean_interval_s = -5: expected a number in \[1, 1000000\] s",
+            r"^wind\.components\[0\]\.mean_interval_s = -5: expected a number in \[1, 10000000\] s",
         ),
         (
             {"tws_kn": 5, "twd_deg": 0, "kind": "gusts", "mean_interval_s": 60, "duration_s": 30},
@@ -59,7 +59,7 @@ from layline.wind import build_wind, parse_wind
         ),
         (
             {"tws_kn": 5, "twd_deg": 0, "kind": "oscillating", "amplitude_deg": 5, "period_s": 0},
-            r"^wind\.components\[0\]\.period_s = 0: expected a number in \[1, 1000000\] s",
+            r"^wind\.components\[0\]\.period_s = 0: expected a number in \[1, 10000000\] s",
         ),
         (
             {
@@ -111,3 +111,14 @@ def test_random_wind_needs_the_runs_generator():
     with pytest.raises(ConfigError, match=r"^rng = None: expected a numpy.random.Generator"):
         build_wind(table)
     build_wind(table, np.random.default_rng(0))
+
+
+def test_a_time_range_that_would_draw_millions_of_random_events_is_refused():
+    """The number of gusts or shifts drawn is the time range over the mean interval: bounded (issue 21)."""
+    table = {"tws_kn": 8.0, "twd_deg": 0.0, "time_range_s": [0.0, 9.0e6],
+             "components": [{"kind": "gusts", "mean_interval_s": 1.0, "duration_s": 5.0, "strength_kn": 2.0}]}
+    with pytest.raises(ConfigError, match=r"components\[0\]\.mean_interval_s = 1\.0: expected at least 9 s: at most "
+                                          r"1000000 events"):
+        parse_wind(table)
+    table["components"][0]["mean_interval_s"] = 9.0
+    assert parse_wind(table).components[0].mean_interval_s == 9.0

@@ -82,7 +82,7 @@ def test_design_data_replaces_the_estimate_it_names():
 
 
 def test_design_data_is_validated_with_the_field_named():
-    with pytest.raises(ConfigError, match=r"design: lwl = -3.0: expected greater than 0"):
+    with pytest.raises(ConfigError, match=r"design: lwl = -3.0: expected a number in \(0, 100\] m"):
         design_from_dict({"lwl": -3.0})
     with pytest.raises(ConfigError, match=r"unknown key 'lwll'"):
         design_from_dict({"lwll": 10.0})

@@ -86,8 +86,8 @@ class PolarTable:
             )
         if not np.all(np.isfinite(tws)) or np.any(tws < 0) or np.any(tws > SPEED_MAX_KN) or np.any(np.diff(tws) <= 0):
             raise ConfigError(
-                f"polar {self.name!r}: tws_kn = {tws.tolist()[:20]}: expected finite, within 0-{SPEED_MAX_KN:g}, "
-                "increasing"
+                f"polar {self.name!r}: tws_kn = {tws.tolist()[:20]}: expected knots, finite, within "
+                f"0-{SPEED_MAX_KN:g}, increasing"
             )
         if not np.all(np.isfinite(twa)) or np.any(twa < 0) or np.any(twa > 180) or np.any(np.diff(twa) <= 0):
             raise ConfigError(
@@ -99,10 +99,14 @@ class PolarTable:
                 f"({twa.size}, {tws.size})"
             )
         finite = bsp[np.isfinite(bsp)]
-        if np.any(np.isinf(bsp)) or np.any(finite < 0) or np.any(finite > SPEED_MAX_KN):
+        if np.any(np.isinf(bsp)) or np.any(finite < 0):
             raise ConfigError(
-                f"polar {self.name!r}: bsp_kn holds negative, infinite or impossible speeds: expected "
-                f"0-{SPEED_MAX_KN:g} kn or NaN"
+                f"polar {self.name!r}: bsp_kn holds negative or infinite speeds: expected >= 0 or NaN"
+            )
+        if np.any(finite > SPEED_MAX_KN):
+            raise ConfigError(
+                f"polar {self.name!r}: boat speeds up to {finite.max():g} kn: expected knots, at most "
+                f"{SPEED_MAX_KN:g} (a time allowance in s/NM read as a speed?)"
             )
         object.__setattr__(self, "tws_kn", tws)
         object.__setattr__(self, "twa_deg", twa)

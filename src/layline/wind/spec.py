@@ -13,7 +13,8 @@ the shorthand ``kind = "<component kind>"`` with that component's keys next to t
     changes = [{time_s = 200.0, dtwd_deg = 10.0}]
 
 Speeds are given either in knots (``*_kn``) or in m/s (``*_ms``), never both; every number is
-bounded (``layline.inputs.Between``: winds up to 60 kn, times within 1e6 s, directions within +-360 deg).
+bounded (``layline.inputs.Between``: winds up to 60 kn, times within 1e7 s, directions within +-720 deg,
+at most ``MAX_EVENTS`` random events).
 ``parse_wind`` turns a pydantic ``ValidationError`` into a one-line ``ConfigError`` naming the field
 path, the bad value and what was expected.
 """
@@ -30,15 +31,17 @@ from layline.units import KNOT
 
 _FROZEN = ConfigDict(extra="forbid", frozen=True)
 
-# the bounds of every number (docs/inputs.md): winds up to 60 kn, times within +-12 days of the start,
-# directions within one turn either way of north
+# the bounds of every number (docs/inputs.md): winds up to 60 kn, times within +-1e7 s (116 days; a
+# race lasts at most 7, statistics of the random terms are taken over longer), directions within two turns
+# either way of north (a direction plus a rotation), at most MAX_EVENTS random events drawn
 TWS_KN_MAX = 60.0
 TWS_MS_MAX = TWS_KN_MAX * KNOT
-T_MAX_S = 1.0e6  # [s], about 11.6 days
+T_MAX_S = 1.0e7  # [s]
+MAX_EVENTS = 1_000_000  # gusts or shifts drawn over time_range_s (their number is time range / mean interval)
 Time = Annotated[float, Between(-T_MAX_S, T_MAX_S, "s")]
 Duration = Annotated[float, Between(0.0, T_MAX_S, "s")]
 Interval = Annotated[float, Between(1.0, T_MAX_S, "s")]  # a period or a mean interval of random events
-Direction = Annotated[float, Between(-360.0, 360.0, "deg")]
+Direction = Annotated[float, Between(-720.0, 720.0, "deg")]
 SpeedKn = Annotated[float, Between(0.0, TWS_KN_MAX, "kn")]
 SpeedMs = Annotated[float, Between(0.0, TWS_MS_MAX, "m/s")]
 DSpeedKn = Annotated[float, Between(-TWS_KN_MAX, TWS_KN_MAX, "kn")]
@@ -283,6 +286,11 @@ class WindSpec(BaseModel):
         lo, hi = self.time_range_s
         if not hi > lo:
             raise bad("time_range_s", list(self.time_range_s), "[start, end] with end > start")
+        for k, c in enumerate(self.components):
+            interval = getattr(c, "mean_interval_s", None)
+            if interval is not None and (hi - lo) / interval > MAX_EVENTS:
+                raise bad(f"components[{k}].mean_interval_s", interval,
+                          f"at least {(hi - lo) / MAX_EVENTS:g} s: at most {MAX_EVENTS} events over time_range_s")
         return self
 
     # SI views -------------------------------------------------------------------------------------
