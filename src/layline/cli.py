@@ -11,6 +11,7 @@ scipy or pandas.
 from __future__ import annotations
 
 import contextlib
+import logging
 import os
 import sys
 from pathlib import Path
@@ -350,11 +351,7 @@ def sweep_cmd(
         check_number("--chunk-runs", chunk_runs, 1, 1_000_000, whole=True)
     if stop_after is not None:
         check_number("--stop-after", stop_after, 1, 1_000_000, whole=True)
-    check_dir(output, "--output", files=("results.nc", "manifest.json", "chunks.log"))
-    if (output / "chunks").exists() and not (output / "chunks").is_dir():
-        from layline.files import OutputError
-
-        raise OutputError(f"--output = {str(output)!r}: {str(output / 'chunks')!r} is a file: expected a directory")
+    check_dir(output, "--output", files=("results.nc", "manifest.json", "chunks.log"), dirs=("chunks",))
 
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
@@ -364,6 +361,9 @@ def sweep_cmd(
     from layline.experiment.design import check as check_design
     from layline.experiment.sweep import connect
 
+    # a Ctrl-C cancels callbacks of dask's IO loop, whose errors tornado logs with a traceback of their own
+    for name in ("tornado", "asyncio"):
+        logging.getLogger(name).setLevel(logging.CRITICAL)
     exp = load_experiment(experiment)
     check_design(exp)
     base = scn.size(scn.scenario_from_dict(exp.base_scenario, where=str(experiment)))

@@ -90,11 +90,16 @@ def check_file(path: str | Path, field: str = "--output", *, parents: bool = Fal
     return p
 
 
-def check_dir(path: str | Path, field: str = "--output", files: tuple[str, ...] = ()) -> Path:
+def check_dir(path: str | Path, field: str = "--output", files: tuple[str, ...] = (),
+              dirs: tuple[str, ...] = ()) -> Path:
     """An output directory that exists or can be created, and takes new files; each of ``files`` inside it
-    (``results.nc``) must not be a directory or a special file. Returns the path (not created)."""
+    (``results.nc``) must not be a directory or a special file, each of ``dirs`` (``chunks``) not a file.
+    Returns the path (not created)."""
     p = Path(path)
     _probe(_existing_ancestor(p, field, p), field, p)
+    for name in dirs:
+        if (p / name).exists() and not (p / name).is_dir():
+            raise OutputError(f"{field} = {short_repr(str(p))}: {str(p / name)!r} is a file: expected a directory")
     for name in files:
         f = p / name
         try:
