@@ -5,8 +5,9 @@ measured, of reading the certificate, estimating the yacht, fitting it on the wi
 fit with the VPP polar at every wind and writing the yacht file — what ``layline yacht from-orc CERT`` does
 after start-up, with numba's cache warm), ``from_orc_fit_median_s``, ``evaluations`` (VPP evaluations of the
 slowest fit), ``certificates`` and ``threads``; ``first_call_s`` is the first certificate's time in this
-process (numba's compile on a cold cache, loading it on a warm one), kept apart. Default: three certificates of tests/data/orc (a light racer with both kinds of
-kite and nine winds, a 1970s cruiser-racer, a modern racer-cruiser); ``--all`` every stored certificate.
+process (numba's compile on a cold cache, loading it on a warm one), kept apart. Default: three
+certificates of tests/data/orc (a light racer with both kinds of kite and nine winds, a 1970s
+cruiser-racer, a modern racer-cruiser); ``--all`` every stored certificate.
 Issue 19 asks for at most 60 s per certificate on 2 cores.
 """
 

@@ -7,7 +7,8 @@ Prints one JSON object as its last line:
   client, answering each prompt at once with "let the crew decide"), with the session written as it
   goes, the clock off (as fast as the server can sail and send); the issue asks >= 30, the page's fastest
   setting is 16;
-* ``debrief_fork_s`` (the debrief's figures on every core numba has): one decision of that race sailed again from its snapshot, 5 alternatives x 600 s,
+* ``debrief_fork_s`` (the debrief's figures on every core numba has): one decision of that race sailed
+  again from its snapshot, 5 alternatives x 600 s,
   the known wind only, warm (one kernel call of the decider's boat);
 * ``debrief_10_decisions_k20_s``: the debrief of 10 decisions x 5 alternatives x 20 wind futures, 600 s
   horizon, warm (the race's decisions, its first ones again when it had fewer than 10; alternatives with

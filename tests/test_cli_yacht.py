@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from layline.cli import main
-from layline.errors import read_toml
+from layline.inputs import read_toml
 from layline.yacht.params import load_yacht
 
 DATA = Path(__file__).resolve().parent / "data" / "orc"

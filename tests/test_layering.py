@@ -35,6 +35,7 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "layline"
 LAYERS = {
     "units": 0,
     "errors": 0,
+    "inputs": 0,
     "events": 0,
     "files": 0,
     "frames": 0,
@@ -58,9 +59,11 @@ LAYERS = {
     "io": 5,
     "viz": 5,
     "cli": 5,
+    "cli_guards": 5,
     "cli_polars": 5,
     "cli_play": 5,
     "play": 5,
+    "cli_race": 5,
     "__main__": 5,
     "__init__": 0,
 }

@@ -22,7 +22,6 @@ import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from layline import results, scenario  # noqa: E402
-from layline.events import STATUS_NAMES  # noqa: E402
 from layline.viz.race import draw_course, wind_loss  # noqa: E402
 from layline.viz.readout import boat_colors, course_features  # noqa: E402
 
@@ -63,8 +62,8 @@ def main(argv=None) -> int:
     draw_course(ax1, course_features(ds))
     col = boat_colors(d)
     for i, n in enumerate(names):
-        ax1.plot(d["x"].values[i], d["y"].values[i], color=col[i], lw=0.6 if n != worst else 1.6, alpha=0.6 if n != worst
-                 else 1.0, label=n)
+        ax1.plot(d["x"].values[i], d["y"].values[i], color=col[i], lw=0.6 if n != worst else 1.6,
+                 alpha=0.6 if n != worst else 1.0, label=n)
     s0 = solo.isel(run=0)
     ax1.plot(s0["x"].values[b], s0["y"].values[b], color=col[b], lw=1.0, ls=":", label=f"{worst} alone")
     xw = np.where(in_wake, d["x"].values[b], np.nan)

@@ -1,19 +1,40 @@
 """The layline command line: a thin shell over library calls that turns errors into one line.
 
 Every command converts units at the edge (knots, degrees, nautical miles in; SI to the library),
-calls the library, and prints with rich. A ``LaylineError`` becomes one line on stderr and exit
-code 2, never a traceback.
+checks its numbers and output paths before any work, calls the library, and prints with rich. The
+guards (one-line errors, exit codes 2 and 130, bounds, notices before a long or a first run) are
+``layline.cli_guards``; ``validate`` and ``race`` are ``layline.cli_race``. Command modules are
+imported inside each command, so ``--help``, ``yachts`` and ``validate`` load no race kernel, xarray,
+scipy or pandas.
 """
 
 from __future__ import annotations
 
+import contextlib
+import logging
 import os
 import sys
 from pathlib import Path
 
 import typer
-from rich.console import Console
 
+from layline import cli_race
+from layline.cli_guards import (
+    MAX_WORKERS,
+    POLAR_POINT_COST_S,
+    STEP_COST_S,
+    OneLineGroup,
+    check_number,
+    cold,
+    console,
+    cost_notice,
+    err_console,
+    figure_path,
+    first_run,
+    kept,
+    parse_numbers,
+    say,
+)
 from layline.cli_play import debrief_cmd, play_cmd, session_replay  # the interactive race (issue 18)
 from layline.cli_polars import (  # the polar reports and the `layline yacht` commands
     _compare_report,
@@ -24,41 +45,20 @@ from layline.cli_polars import (  # the polar reports and the `layline yacht` co
     _print_compare,
     yacht_app,
 )
-from layline.errors import LaylineError
+from layline.errors import Interrupted
 
 app = typer.Typer(
+    cls=OneLineGroup,
     add_completion=False,
     no_args_is_help=True,
+    pretty_exceptions_enable=False,
     help="layline: simulate a yacht and its crew, race a fleet, decide strategy.",
 )
-# rich sizes its tables to the terminal, and to 80 columns when writing to a pipe or a log, where the
-# results table (about 105 columns) would be cut to "31:…"; COLUMNS, when set, still rules
-_WIDTH = None if sys.stdout.isatty() or "COLUMNS" in os.environ else 132
-console = Console(width=_WIDTH)
-err_console = Console(stderr=True)
 
 
 @app.callback()
 def _root() -> None:
     """layline: simulate a yacht and its crew, race a fleet, decide strategy."""
-
-
-def parse_float_list(text: str | None, field: str) -> list[float] | None:
-    """Parse ``"4,6,8"`` into floats; a bad item is a ConfigError naming the option."""
-    from layline.errors import field_error
-
-    if text is None:
-        return None
-    items = [s.strip() for s in text.split(",") if s.strip()]
-    if not items:
-        raise field_error(field, text, "a comma-separated list of numbers")
-    out = []
-    for s in items:
-        try:
-            out.append(float(s))
-        except ValueError:
-            raise field_error(field, s, "a number in a comma-separated list") from None
-    return out
 
 
 # --- commands: each block below is self-contained -------------------------------------------
@@ -81,8 +81,7 @@ def yachts() -> None:
 
     from rich.table import Table
 
-    from layline.yacht.model import sail_set_names
-    from layline.yacht.params import builtin_names, load_yacht
+    from layline.yacht.params import builtin_names, load_yacht, sail_set_names
 
     table = Table(title="built-in yachts")
     for col in ("name", "yacht", "LOA m", "LWL m", "mass kg", "main+jib m2", "sail sets"):
@@ -101,7 +100,7 @@ def yachts() -> None:
 @app.command()
 def polar(
     yacht: str = typer.Argument(..., help="a built-in yacht name (see `layline yachts`) or a yacht TOML file"),
-    tws: str | None = typer.Option(None, "--tws", help="true wind speeds in knots, comma-separated"),
+    tws: str | None = typer.Option(None, "--tws", help="true wind speeds in knots (0-60], comma-separated"),
     twa: str | None = typer.Option(None, "--twa", help="true wind angles in degrees (0-180), comma-separated"),
     output: Path | None = typer.Option(None, "-o", "--output", help="write the polar to this file"),
     fmt: str = typer.Option("csv", "--format", help="polar file format: csv, opencpn, qtvlm, orc-csv, expedition"),
@@ -110,7 +109,8 @@ def polar(
         None, "--compare", help="a published polar to put beside ours: a polar file, an ORC certificate JSON or a "
         "jieter/orc-data JSON"),
     boat: str | None = typer.Option(None, "--boat", help="which boat of a multi-boat ORC file to compare with"),
-    heel_max: float | None = typer.Option(None, "--heel-max", help="heel limit in degrees (default: the yacht's)"),
+    heel_max: float | None = typer.Option(None, "--heel-max", help="heel limit in degrees, 1-60 (default: the "
+                                          "yacht's)"),
     as_json: bool = typer.Option(False, "--json", help="print every table as one JSON object instead"),
 ) -> None:
     """Solve the steady-state polar of a yacht (VPP on the same forces as the simulator)."""
@@ -118,40 +118,57 @@ def polar(
     import math
     import warnings
 
+    from layline.errors import ConfigError, field_error
+    from layline.files import check_file
+
+    # every argument and output path checked before the yacht is read or a point is solved
+    tws_kn = parse_numbers(tws, "--tws", 0.0, 60.0, "kn", lo_open=True)
+    twa_deg = parse_numbers(twa, "--twa", 0.0, 180.0, "deg")
+    if heel_max is not None:
+        check_number("--heel-max", heel_max, 1.0, 60.0, "deg")
+    if fmt not in ("csv", "opencpn", "qtvlm", "orc-csv", "expedition"):
+        raise field_error("--format", fmt, "one of csv, opencpn, qtvlm, orc-csv, expedition")
+    if output is not None:
+        check_file(output, "--output")
+    if plot is not None:
+        figure_path(plot, "--plot")
+    if compare is not None and not compare.is_file():
+        raise ConfigError(f"--compare = {str(compare)!r}: no such file")
+
     import numpy as np
 
-    from layline.errors import ConfigError, field_error
     from layline.io.polars import PolarTable, compare_polars, polar_to_text, read_polar, write_polar
     from layline.units import KNOT
-    from layline.vpp import polar as solve_polar
     from layline.yacht.params import load_yacht
 
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         y = load_yacht(yacht)
     for w in caught:
-        err_console.print(f"warning: {w.message}", markup=False, highlight=False)
-    if compare is not None and not compare.is_file():
-        raise ConfigError(f"--compare = {str(compare)!r}: no such file")
+        say(f"warning: {w.message}")
     theirs = read_polar(compare, boat=boat) if compare is not None else None
     default_tws = theirs.tws_kn.tolist() if theirs is not None else [6, 8, 10, 12, 14, 16, 20]
     default_twa = theirs.twa_deg.tolist() if theirs is not None else [
         32, 36, 40, 45, 52, 60, 70, 75, 80, 90, 100, 110, 120, 135, 150, 165, 180]
-    tws_kn = parse_float_list(tws, "--tws") or default_tws
-    twa_deg = parse_float_list(twa, "--twa") or default_twa
-    for v in tws_kn:
-        if not 0.0 < v <= 60.0:
-            raise field_error("--tws", v, "wind speeds in knots in (0, 60]")
-    for a in twa_deg:
-        if not 0.0 <= a <= 180.0:
-            raise field_error("--twa", a, "angles in degrees within 0-180")
-    if fmt not in ("csv", "opencpn", "qtvlm", "orc-csv", "expedition"):
-        raise field_error("--format", fmt, "one of csv, opencpn, qtvlm, orc-csv, expedition")
-    tws_kn = sorted(set(tws_kn))
-    twa_deg = sorted(set(twa_deg))
+    tws_kn = sorted(set(tws_kn or default_tws))
+    twa_deg = sorted(set(twa_deg or default_twa))
     solve_twa = [a for a in twa_deg if a > 0.0]
     hmax = math.radians(heel_max) if heel_max is not None else None
-    p = solve_polar(y, np.asarray(tws_kn) * KNOT, np.radians(solve_twa), heel_max=hmax)
+    points = len(tws_kn) * len(solve_twa)
+    long = points * POLAR_POINT_COST_S > 30.0
+    if long:
+        say(f"polar: {points} points, about {points * POLAR_POINT_COST_S:.0f} s")
+    is_cold = cold("vpp.solve_grid")
+    busy = err_console.status(f"solving {points} points…") if long and not is_cold and err_console.is_terminal \
+        else contextlib.nullcontext()  # one compiled call: a spinner, not a bar
+    try:
+        with first_run(is_cold, "the VPP solver", "20-60 s"), busy:
+            from layline.vpp import polar as solve_polar
+
+            p = solve_polar(y, np.asarray(tws_kn) * KNOT, np.radians(solve_twa), heel_max=hmax)
+    except KeyboardInterrupt:
+        raise Interrupted(f"interrupted; {kept(output, output.exists()) if output else 'nothing written'}") \
+            from None
     bsp = p.speed_kn().T  # (n_twa, n_tws)
     if len(solve_twa) < len(twa_deg):  # TWA 0: head to wind, no drive
         bsp = np.vstack([np.zeros((1, bsp.shape[1])), bsp])
@@ -171,14 +188,14 @@ def polar(
     if output is not None:
         write_polar(table, output, fmt)
         if not as_json:
-            console.print(f"polar written to {output}")
+            console.print(f"polar written to {output}", markup=False, highlight=False)
     elif not as_json:
         console.print(polar_to_text(table, fmt), markup=False, highlight=False)
     if not as_json:
         _print_best_vmg(f"{y.name}: best VMG", best)
     if infeasible and not as_json:
-        err_console.print(f"warning: no equilibrium within the heel and rudder limits at (TWS kn, TWA deg) "
-                          f"{[tuple(b) for b in infeasible]}", markup=False, highlight=False)
+        say(f"warning: no equilibrium within the heel and rudder limits at (TWS kn, TWA deg) "
+            f"{[tuple(b) for b in infeasible]}")
     if theirs is not None:
         report["compare"] = _compare_report(compare_polars(table, theirs), compare.name)
         if not as_json:
@@ -187,7 +204,7 @@ def polar(
         _polar_plot(plot, y.name, np.asarray(tws_kn), np.asarray(twa_deg), bsp, best,
                     theirs=theirs, theirs_label=compare.name if compare is not None else "")
         if not as_json:
-            console.print(f"polar diagram written to {plot}")
+            console.print(f"polar diagram written to {plot}", markup=False, highlight=False)
     if as_json:
         typer.echo(json.dumps(report, indent=1, allow_nan=False))
 
@@ -225,8 +242,11 @@ def decide_cmd(
 
     from layline.decision import PayoffMatrix, decide_all
 
+    check_number("--alpha", alpha, 0.0, 1.0)
+    if risk_aversion is not None:
+        check_number("--risk-aversion", risk_aversion, -1e6, 1e6, "1/payoff")
     m = PayoffMatrix.from_csv(matrix)
-    p = parse_float_list(probabilities, "--probabilities")
+    p = parse_numbers(probabilities, "--probabilities")  # the library names the outcome of a bad one
     names = None if criterion.strip().lower() == "all" else [c for c in criterion.split(",") if c.strip()]
     report = decide_all(m, p, alpha=alpha, risk_aversion=risk_aversion, criteria=names)
     if as_json:
@@ -270,25 +290,30 @@ def decide_cmd(
 
 @app.command("casestudy")
 def casestudy_cmd(
-    output: Path = typer.Option(
-        Path("casestudy"), "-o", "--output", help="Directory for the JSON, report and figures."
-    ),
+    output: Path = typer.Option(Path("casestudy"), "-o", "--output", help="Directory for the JSON, report, figures."),
 ) -> None:
     """The seed paper's case study (§6): tack, do not tack or delay on a 10° header; payoffs and criteria."""
     import time as _time
 
     from layline import precompile
+    from layline.files import check_dir
 
+    check_dir(output, "--output", files=("casestudy.json", "casestudy.md"))
+    is_cold = precompile.cold()
     precompile.start()  # on a cold compile cache a second process compiles the crew meanwhile
 
     from rich.markup import escape
     from rich.table import Table
 
-    from layline.experiment import casestudy
-    from layline.viz.casestudy import case_study_figures
-
     t0 = _time.perf_counter()
-    out = casestudy(output, figures=case_study_figures)
+    try:
+        with first_run(is_cold, "the race kernel", "10-60 s"):
+            from layline.experiment import casestudy
+            from layline.viz.casestudy import case_study_figures
+
+            out = casestudy(output, figures=case_study_figures)
+    except KeyboardInterrupt:  # each file is written whole (layline.files), or not at all
+        raise Interrupted(f"interrupted; the files of {output} written so far are whole, the rest unchanged") from None
     for e in out["combinations"]:
         t = Table(title=f"awa_ref {e['awa_ref_deg']:g}°, tws {e['tws_ms']:g} m/s: ours (seed {e['seed']['table']})")
         t.add_column("alternative")
@@ -310,33 +335,73 @@ def casestudy_cmd(
 def sweep_cmd(
     experiment: Path = typer.Argument(..., help="An experiment TOML file."),
     output: Path = typer.Option(Path("sweep"), "-o", "--output", help="Directory for chunks/ and results.nc."),
-    workers: int = typer.Option(2, "--workers", "-w", help="Worker processes of the local cluster."),
+    workers: int = typer.Option(2, "--workers", "-w", help="Worker processes of the local cluster (at most 4 per "
+                                "core)."),
     scheduler: str | None = typer.Option(None, "--scheduler", help="A dask scheduler address (default: "
                                          "DASK_SCHEDULER_ADDRESS, else a local cluster)."),
     resume: bool = typer.Option(False, "--resume", help="Skip the chunks already written in DIR."),
     chunk_runs: int | None = typer.Option(None, "--chunk-runs", help="Runs per chunk (default: the file's)."),
+    force: bool = typer.Option(False, "--force", help="Sail a sweep beyond the size limit (see the README)."),
     stop_after: int | None = typer.Option(None, "--stop-after", hidden=True, help="Stop after N chunks (tests)."),
 ) -> None:
     """Sail an experiment's runs in chunks on dask.distributed; resumable; writes DIR/results.nc."""
+    from layline.files import check_dir
+
+    check_number("--workers", workers, 1, MAX_WORKERS, whole=True)
+    if chunk_runs is not None:
+        check_number("--chunk-runs", chunk_runs, 1, 1_000_000, whole=True)
+    if stop_after is not None:
+        check_number("--stop-after", stop_after, 1, 1_000_000, whole=True)
+    check_dir(output, "--output", files=("results.nc", "manifest.json", "chunks.log"), dirs=("chunks",))
+
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
-    from layline.errors import field_error
-    from layline.experiment import load_experiment, sweep
+    from layline import precompile
+    from layline import scenario as scn
+    from layline.experiment import load_experiment, n_runs, sweep
+    from layline.experiment.design import check as check_design
+    from layline.experiment.sweep import connect
 
-    if workers < 1:
-        raise field_error("--workers", workers, "at least 1")
-    if chunk_runs is not None and chunk_runs < 1:
-        raise field_error("--chunk-runs", chunk_runs, "at least 1")
+    # a Ctrl-C cancels callbacks of dask's IO loop, whose errors tornado logs with a traceback of their own
+    for name in ("tornado", "asyncio"):
+        logging.getLogger(name).setLevel(logging.CRITICAL)
     exp = load_experiment(experiment)
-    with Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
-                  TextColumn("{task.fields[runs]}"), TimeRemainingColumn(), console=err_console) as prog:
-        task = prog.add_task(f"sweep {exp.name}: chunks", total=None, runs="")
+    check_design(exp)
+    base = scn.size(scn.scenario_from_dict(exp.base_scenario, where=str(experiment)))
+    runs = n_runs(exp)
+    seconds = runs * base.boat_steps * STEP_COST_S / (1 if scheduler else workers)
+    cost_notice(f"sweep {exp.name}", seconds, 0.0, force,
+          f"{runs} runs x {base.boats} boats x {base.steps} steps")
+    address = scheduler
+    if address is None:
+        import dask
 
-        def tick(done, total, runs_done, runs_total):
-            prog.update(task, completed=done, total=total, runs=f"runs {runs_done}/{runs_total}")
+        address = dask.config.get("scheduler-address", None)
+    client = connect(address) if address else None
+    is_cold = precompile.cold() and client is None
+    counts = {"done": 0, "total": None}
+    try:
+        with Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
+                      TextColumn("{task.fields[runs]}"), TimeRemainingColumn(), console=err_console,
+                      transient=True) as prog:
+            task = prog.add_task(f"sweep {exp.name}: chunks", total=None, runs="")
 
-        res = sweep(exp, output, workers=workers, scheduler=scheduler, resume=resume, chunk_runs=chunk_runs,
-                    stop_after=stop_after, progress=tick)
+            def tick(done, total, runs_done, runs_total):
+                counts.update(done=done, total=total)
+                prog.update(task, completed=done, total=total, runs=f"runs {runs_done}/{runs_total}")
+
+            if is_cold:
+                say("first run of this layline: the workers compile the race kernel, about 10-60 s (once)")
+            res = sweep(exp, output, client=client, workers=workers, resume=resume, chunk_runs=chunk_runs,
+                        stop_after=stop_after, progress=tick)
+    except KeyboardInterrupt:
+        total = counts["total"]
+        kept = f"{counts['done']} of {total} chunks kept in {output}" if total else "no chunk written"
+        raise Interrupted(f"interrupted; {kept}" + (", resume with --resume" if counts["done"] else "")) from None
+    finally:
+        if client is not None:
+            with contextlib.suppress(Exception):
+                client.close(timeout=2)
     if res is None:
         console.print(f"stopped after {stop_after} chunks; finish with --resume", markup=False)
         return
@@ -379,9 +444,19 @@ def export_cmd(
     magvar: float | None = typer.Option(None, "--magvar", help="magnetic variation, deg, + east (nmea)"),
 ) -> None:
     """Export the boats' tracks of a race as GPX, KML (gx:Track), CZML or an NMEA 0183 stream."""
+    from layline.files import check_file
+
+    if run is not None:
+        check_number("--run", run, 0, 10_000_000, whole=True)
+    if interval is not None:
+        check_number("--interval", interval, 0.0, 86400.0, "s", lo_open=True)
+    if magvar is not None:
+        check_number("--magvar", magvar, -180.0, 180.0, "deg")
+    check_file(output, "--output")
+
     from layline.io.export import export_results
 
-    path, tracks = export_results(results, output, fmt, boat=boat, run=run, interval_s=interval,
+    path, tracks = export_results(_load_results(results), output, fmt, boat=boat, run=run, interval_s=interval,
                                   magvar_deg=magvar)
     points = sum(len(t) for t in tracks)
     console.print(f"{len(tracks)} boat(s), {points} samples written to {path}", markup=False, highlight=False)
@@ -418,12 +493,18 @@ def plot_cmd(
     """Plot a race from its results: tracks with marks and laylines, a boat's time histories, the fleet, or the
     wind each boat lost to the others' wakes (a race sailed with wind shadow)."""
     from layline.errors import field_error
-    from layline.viz import race as plots
-    from layline.viz.figure import save
 
     kinds = ("track", "history", "fleet", "wind-loss")
     if kind not in kinds:
         raise field_error("--kind", kind, f"one of {', '.join(kinds)}")
+    check_number("--run", run, 0, 10_000_000, whole=True)
+    if at is not None:
+        check_number("--time", at, 0.0, 1.0e6, "s")
+    figure_path(output, "--output")
+
+    from layline.viz import race as plots
+    from layline.viz.figure import save
+
     ds = _load_results(results)
     if kind == "track":
         fig = plots.track_plot(ds, run=run, boats=_boat_option(boat), t=at)
@@ -434,7 +515,7 @@ def plot_cmd(
     else:
         fig = plots.fleet_plot(ds, run=run)
     path = save(fig, output)
-    console.print(f"{kind} plot written to {path}")
+    console.print(f"{kind} plot written to {path}", markup=False, highlight=False)
 
 
 @app.command("replay")
@@ -442,10 +523,18 @@ def replay_cmd(
     results: Path = typer.Argument(..., help="a results file (results.nc written by `layline race`) or a session"),
     output: Path = typer.Option(Path("race.html"), "-o", "--output", help="the replay page (.html)"),
     run: int = typer.Option(0, "--run", help="the run of a multi-run results file"),
-    rate_hz: float = typer.Option(2.0, "--rate-hz", help="samples per second kept in the page"),
+    rate_hz: float = typer.Option(2.0, "--rate-hz", help="samples per second kept in the page (0-50]"),
     x3d: Path | None = typer.Option(None, "--x3d", help="also write the scene as X3D to this file"),
 ) -> None:
     """Write the self-contained 3D replay page of a race or a `layline play` session (its decisions marked)."""
+    from layline.files import check_file
+
+    check_number("--run", run, 0, 10_000_000, whole=True)
+    check_number("--rate-hz", rate_hz, 0.0, 50.0, "Hz", lo_open=True)
+    check_file(output, "--output")
+    if x3d is not None:
+        check_file(x3d, "--x3d")
+
     from layline.viz.replay import replay_data_from_dataset, write_html
     from layline.viz.x3d import write_x3d
 
@@ -457,9 +546,9 @@ def replay_cmd(
     if x3d is not None:
         write_x3d(data, x3d)
     size = path.stat().st_size / 1e6
-    console.print(f"replay written to {path} ({size:.1f} MB)")
+    console.print(f"replay written to {path} ({size:.1f} MB)", markup=False, highlight=False)
     if x3d is not None:
-        console.print(f"X3D scene written to {x3d}")
+        console.print(f"X3D scene written to {x3d}", markup=False, highlight=False)
 
 
 @app.command("animate")
@@ -467,135 +556,40 @@ def animate_cmd(
     results: Path = typer.Argument(..., help="a results file (results.nc written by `layline race`)"),
     output: Path = typer.Option(..., "-o", "--output", help="race.gif, or race.mp4 (needs ffmpeg)"),
     run: int = typer.Option(0, "--run", help="the run of a multi-run results file"),
-    fps: float = typer.Option(10.0, "--fps", help="frames per second of the animation"),
-    speed: float = typer.Option(30.0, "--speed", help="race seconds per second of animation"),
+    fps: float = typer.Option(10.0, "--fps", help="frames per second of the animation (1-60)"),
+    speed: float = typer.Option(30.0, "--speed", help="race seconds per second of animation (0-10000]"),
     boat: str | None = typer.Option(None, "--boat", "-b", help="only these boats, comma-separated"),
-    dpi: float = typer.Option(80.0, "--dpi", help="resolution of the frames"),
+    dpi: float = typer.Option(80.0, "--dpi", help="resolution of the frames (10-600)"),
 ) -> None:
     """Animate the race seen from above, with a clock, as a GIF (pillow) or an MP4 (ffmpeg)."""
+    from layline.files import check_file
+
+    check_number("--run", run, 0, 10_000_000, whole=True)
+    check_number("--fps", fps, 1.0, 60.0)
+    check_number("--speed", speed, 0.0, 10_000.0, lo_open=True)
+    check_number("--dpi", dpi, 10.0, 600.0)
+    check_file(output, "--output")
+
     from layline.viz.animate import animate_race
 
     ds = _load_results(results)
-    path = animate_race(ds, output, run=run, fps=fps, speed=speed, boats=_boat_option(boat), dpi=dpi)
-    console.print(f"animation written to {path}")
+    try:
+        path = animate_race(ds, output, run=run, fps=fps, speed=speed, boats=_boat_option(boat), dpi=dpi)
+    except KeyboardInterrupt:
+        raise Interrupted(f"interrupted; {kept(output, output.exists())}") from None
+    console.print(f"animation written to {path}", markup=False, highlight=False)
 
+# [commands: race] (layline.cli_race)
+
+app.command()(cli_race.validate)
+app.command()(cli_race.race)
 app.command("play")(play_cmd)
 app.command("debrief")(debrief_cmd)
-# [commands: race]
-
-
-@app.command()
-def validate(scenario: Path = typer.Argument(..., help="a scenario TOML file")) -> None:
-    """Check a scenario file as `layline race` would, without sailing it: every table, yacht and crew
-    setting, the course laid, the wind built (a gridded file read) and a wind at every boat's start;
-    the first problem found as one line."""
-    from layline.scenario import check, load
-
-    sc = load(scenario)
-    _in_file(scenario, check, sc)
-    console.print(f"{scenario}: valid scenario {sc.name!r} with {len(sc.boats)} boats")
-
-
-def _in_file(path: Path | None, fn, *args):
-    """``fn(*args)`` with a ConfigError's line led by the scenario file it came from (as ``load``'s are)."""
-    from layline.errors import ConfigError
-
-    try:
-        return fn(*args)
-    except ConfigError as exc:
-        if path is None or str(exc).startswith(f"{path}:"):
-            raise
-        raise ConfigError(f"{path}: {exc}") from None
-
-
-def _race_table(ds, title: str):
-    import math
-
-    from rich.table import Table
-
-    from layline.results import summary_table
-
-    df = summary_table(ds)
-    legs = [c for c in df.columns if c.startswith("leg")]
-    t = Table(title=title)
-    for col in ["pos", "boat", "status", "finish", *[f"leg {c[3:-2]}" for c in legs], "tacks", "gybes", "sailed nm"]:
-        t.add_column(col, justify="right" if col not in ("boat", "status") else "left")
-
-    def mmss(v):
-        return "" if not math.isfinite(v) else f"{int(v // 60)}:{v % 60:04.1f}"
-
-    for _, r in df.iterrows():
-        t.add_row(str(r["position"]), r["boat"], r["status"], mmss(r["finish_time_s"]), *[mmss(r[c]) for c in legs],
-                  str(r["tacks"]), str(r["gybes"]), f"{r.get('distance_nm', float('nan')):.2f}")
-    return t
-
-
-@app.command()
-def race(
-    scenario: Path | None = typer.Argument(None, help="a scenario TOML file (default: the embedded default race)"),
-    output: Path = typer.Option(Path("out"), "-o", "--output", help="directory for results.nc (and the replay)"),
-    replay: bool = typer.Option(False, "--replay", help="also write DIR/race.html, the 3D replay"),
-) -> None:
-    """Sail a race: a fleet of yachts and crews round the course; writes DIR/results.nc."""
-    import time as _time
-
-    from layline import precompile
-
-    precompile.start()  # on a cold compile cache a second process compiles the crew meanwhile
-
-    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
-
-    from layline import scenario as scn
-    from layline.results import save, to_dataset
-
-    sc = scn.load(scenario) if scenario is not None else scn.default()
-    t0 = _time.perf_counter()
-    built = _in_file(scenario, scn.build, sc)
-    with Progress(TextColumn("[bold]{task.description}"), BarColumn(), TextColumn("{task.fields[clock]}"),
-                  TimeRemainingColumn(), console=err_console, transient=True) as prog:
-        task = prog.add_task(f"sailing {sc.name}", total=built.duration, clock="0:00")
-
-        def tick(t):
-            prog.update(task, completed=t, clock=f"{int(t // 60)}:{int(t % 60):02d}")
-
-        out = built.run(progress=tick)
-    ds = to_dataset(out, built)
-    path = save(ds, Path(output) / "results.nc")
-    console.print(_race_table(ds, f"{sc.name}: {len(built.boats)} boats"))
-    if built.interaction.rules:
-        from layline.results import incident_table
-
-        inc = incident_table(ds)
-        at_fault = inc["boat"].value_counts()
-        console.print(f"racing rules: {len(inc)} incidents ({int(inc['contact'].sum())} with contact); penalties "
-                      f"({built.interaction.penalty}): " + (", ".join(f"{b} {n}" for b, n in at_fault.items()) or
-                                                            "none"), markup=False)
-    console.print(f"results written to {path} ({_time.perf_counter() - t0:.1f} s)")
-    if replay:
-        from layline.viz.replay import write_replay
-
-        html = write_replay(ds, Path(output) / "race.html")
-        console.print(f"replay written to {html}")
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of the ``layline`` script."""
-    try:
-        app(args=argv, standalone_mode=False)
-    except LaylineError as exc:
-        err_console.print(f"error: {exc}", markup=False, highlight=False, soft_wrap=True)
-        return 2
-    except typer.Exit as exc:
-        return exc.exit_code or 0
-    except typer.Abort:
-        err_console.print("aborted", markup=False)
-        return 1
-    except Exception as exc:  # usage errors of the click layer under typer
-        if hasattr(exc, "show") and hasattr(exc, "exit_code"):
-            exc.show()
-            return 2
-        raise
-    return 0
+    """Entry point of the ``layline`` script (and of the tests): the exit code."""
+    return app(args=argv, standalone_mode=False)
 
 
 def _entry() -> None:
@@ -603,9 +597,8 @@ def _entry() -> None:
 
     code = main()
     precompile.stop()
-    # end without the interpreter's teardown: freeing the modules numba compiled took 0.4 s of a cold
-    # ``layline race``. Every file a command writes is closed when it returns (a sweep closes its dask
-    # cluster); the streams are flushed here.
+    # end without the interpreter's teardown (freeing numba's modules took 0.4 s of a cold race): every file
+    # a command writes is closed when it returns (a sweep closes its dask cluster); the streams flush here
     sys.stdout.flush()
     sys.stderr.flush()
     os._exit(code)

@@ -8,17 +8,11 @@ Part of the command line (cli.py registers ``yacht_app`` as ``layline yacht`` an
 
 from __future__ import annotations
 
-import os
-import sys
 from pathlib import Path
 
 import typer
-from rich.console import Console
 
-# the same console rule as cli.py: the terminal's width, or 132 columns in a pipe or a log
-_WIDTH = None if sys.stdout.isatty() or "COLUMNS" in os.environ else 132
-console = Console(width=_WIDTH)
-err_console = Console(stderr=True)
+from layline.cli_guards import console, err_console  # one console rule for the command line
 
 
 def _json_list(v) -> list:
@@ -117,7 +111,8 @@ yacht_app = typer.Typer(no_args_is_help=True, help="Yacht files: from an ORC cer
 
 def _design_data(design: Path | None, sets: list[str] | None) -> dict:
     """Design data from a small TOML file and ``--set KEY=VALUE`` options (the latter win)."""
-    from layline.errors import field_error, read_toml
+    from layline.errors import field_error
+    from layline.inputs import read_toml
 
     data: dict = {}
     if design is not None:
@@ -275,7 +270,8 @@ def yacht_fit(
     as_json: bool = typer.Option(False, "--json", help="print the fit report as JSON"),
 ) -> None:
     """Refit a yacht file to an ORC certificate's polar (the multipliers stay relative to the estimate)."""
-    from layline.errors import ConfigError, read_toml
+    from layline.errors import ConfigError
+    from layline.inputs import read_toml
     from layline.io.certificates import certificate_polar, read_certificate
     from layline.io.yachtfile import write_yacht
     from layline.yacht.params import yacht_from_dict

@@ -59,6 +59,7 @@ from layline.events import (
 )
 from layline.interaction.hull import hull_polygon
 from layline.interaction.rules import RULE_NAMES
+from layline.interaction.spec import Interaction
 from layline.kernel.boat import EVENTS_KEPT, MAX_EVENTS
 from layline.kernel.encounters import I_CONTACT, I_FAULT, I_OTHER, I_RULE, I_T, I_XF, I_XO, I_YF, I_YO
 from layline.kernel.fleet import advance_fleet, advance_serial
@@ -90,25 +91,6 @@ class BoatEntry:
     yacht_name: str = ""
     color: str = ""
     start_target: int = 0  # index of the first waypoint to pass (0: the start line)
-
-
-@dataclass(frozen=True)
-class Interaction:
-    """How the boats of a race meet (DESIGN rule 11): wind shadow from each rig's wake, evaluated every
-    ``every`` steps from the fleet's state at the start of that step and held until the next."""
-
-    wind_shadow: bool = False
-    rules: bool = False  # the racing rules: keeping clear, contact, incidents and penalties (docs/rules.md)
-    penalty: str = "two_turns"  # what a breach costs: "two_turns", "one_turn" or "none" (logged only)
-    every: int = 10  # 0.5 s at the default 0.05 s step (docs/model.md §14.6: converged to 0.01 % VMG)
-
-    @property
-    def on(self) -> bool:
-        return self.wind_shadow or self.rules
-
-    @property
-    def penalty_deg(self) -> float:
-        return {"two_turns": 720.0, "one_turn": 360.0, "none": 0.0}[self.penalty]
 
 
 @dataclass

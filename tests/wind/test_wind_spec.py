@@ -15,14 +15,15 @@ from layline.wind import build_wind, parse_wind
             {"tws_kn": 5, "twd_deg": 0, "components": [{"kind": "tornado"}]},
             r"^wind\.components\[0\]\.kind = 'tornado': expected one of 'schedule', 'oscillating'",
         ),
-        ({"tws_kn": -3.0, "twd_deg": 0}, r"^wind\.tws_kn = -3\.0: expected greater than or equal to 0"),
+        ({"tws_kn": -3.0, "twd_deg": 0}, r"^wind\.tws_kn = -3\.0: expected a number in \[0, 60\] kn$"),
         (
             {"tws_kn": 5, "tws_ms": 2.5, "twd_deg": 0},
             r"^wind\.tws_ms = 2\.5: expected either tws_kn or tws_ms",
         ),
         ({"twd_deg": 0}, r"^wind\.tws_kn = None: expected a speed"),
         ({"tws_kn": 5}, r"^wind\.twd_deg = None: expected the wind direction"),
-        ({"tws_kn": 5, "twd_deg": 0, "gust": 1}, r"^wind\.gust = 1: expected no such key"),
+        ({"tws_kn": 5, "twd_deg": 0, "gust": 1},
+         r"^unknown key 'wind\.gust' \(value 1\): expected one of the documented fields"),
         (
             {
                 "tws_kn": 5,
@@ -50,7 +51,7 @@ from layline.wind import build_wind, parse_wind
                 "duration_s": 30,
                 "strength_kn": 2,
             },
-            r"^wind\.components\[0\]\.mean_interval_s = -5: expected greater than 0",
+            r"^wind\.components\[0\]\.mean_interval_s = -5: expected a number in \[1, 10000000\] s",
         ),
         (
             {"tws_kn": 5, "twd_deg": 0, "kind": "gusts", "mean_interval_s": 60, "duration_s": 30},
@@ -58,7 +59,7 @@ from layline.wind import build_wind, parse_wind
         ),
         (
             {"tws_kn": 5, "twd_deg": 0, "kind": "oscillating", "amplitude_deg": 5, "period_s": 0},
-            r"^wind\.components\[0\]\.period_s = 0: expected greater than 0",
+            r"^wind\.components\[0\]\.period_s = 0: expected a number in \[1, 10000000\] s",
         ),
         (
             {
@@ -73,10 +74,10 @@ from layline.wind import build_wind, parse_wind
         ),
         ({"kind": "gridded"}, r"^wind\.file = None: expected the NetCDF file"),
         (
-            {"tws_kn": 5, "twd_deg": 0, "z0_m": 20.0},
-            r"^wind\.zref_m = 10\.0: expected a reference height above",
+            {"tws_kn": 5, "twd_deg": 0, "z0_m": 0.5, "zref_m": 0.3},
+            r"^wind\.zref_m = 0\.3: expected a reference height above",
         ),
-        ({"tws_kn": "fast", "twd_deg": 0}, r"^wind\.tws_kn = 'fast': expected a valid number"),
+        ({"tws_kn": "fast", "twd_deg": 0}, r"^wind\.tws_kn = 'fast': expected a number in \[0, 60\] kn"),
     ],
 )
 def test_bad_wind_table_names_the_field(table, message):
@@ -110,3 +111,14 @@ def test_random_wind_needs_the_runs_generator():
     with pytest.raises(ConfigError, match=r"^rng = None: expected a numpy.random.Generator"):
         build_wind(table)
     build_wind(table, np.random.default_rng(0))
+
+
+def test_a_time_range_that_would_draw_millions_of_random_events_is_refused():
+    """The number of gusts or shifts drawn is the time range over the mean interval: bounded (issue 21)."""
+    table = {"tws_kn": 8.0, "twd_deg": 0.0, "time_range_s": [0.0, 9.0e6],
+             "components": [{"kind": "gusts", "mean_interval_s": 1.0, "duration_s": 5.0, "strength_kn": 2.0}]}
+    with pytest.raises(ConfigError, match=r"components\[0\]\.mean_interval_s = 1\.0: expected at least 9 s: at most "
+                                          r"1000000 events"):
+        parse_wind(table)
+    table["components"][0]["mean_interval_s"] = 9.0
+    assert parse_wind(table).components[0].mean_interval_s == 9.0

@@ -8,7 +8,9 @@ is given (``--scheduler`` or ``DASK_SCHEDULER_ADDRESS``).
 
 from __future__ import annotations
 
+import contextlib
 import json
+import logging
 import os
 from collections.abc import Callable
 from pathlib import Path
@@ -21,6 +23,7 @@ from layline.experiment.assembly import ExperimentResult, assemble
 from layline.experiment.batch import concat_summaries, sail_chunk
 from layline.experiment.design import n_runs
 from layline.experiment.schema import Experiment, exp_payload, experiment_hash
+from layline.files import write_text, write_with
 
 
 def _chunk_path(out_dir: Path, i: int) -> Path:
@@ -33,9 +36,7 @@ def _write_chunk(path: Path, s: dict, digest: str, i: int) -> None:
         coords={"run": s["run"]},
     )
     ds.attrs.update(experiment_hash=digest, chunk=i)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    ds.to_netcdf(tmp, engine="netcdf4")
-    os.replace(tmp, path)
+    write_with(path, lambda tmp: ds.to_netcdf(tmp, engine="netcdf4"), f"chunk {i}")
 
 
 def read_chunk(path: Path, digest: str, start: int, stop: int) -> dict | None:
@@ -101,7 +102,7 @@ def sweep(
             f"{out_dir}: {len(existing)} finished chunks are there already: pass --resume to "
             "finish that sweep, or choose another output directory"
         )
-    mpath.write_text(json.dumps(manifest, indent=1))
+    write_text(mpath, json.dumps(manifest, indent=1), "the sweep manifest")
     parts: dict[int, dict] = {}
     if resume:
         for i, (a, b) in enumerate(bounds):
@@ -123,12 +124,16 @@ def sweep(
 
             address = scheduler or dask.config.get("scheduler-address", None)
             if address:
-                own = client = Client(address)
+                own = client = connect(address)
             else:
                 from distributed import LocalCluster
 
-                cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
+                # a failed chunk's error reaches the caller as its exception: the workers' own log of it
+                # (dask's "Compute Failed" block) is silenced
+                cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
+                                       silence_logs=logging.ERROR)
                 own = client = Client(cluster)
+        futs = {}
         try:
             session = os.urandom(4).hex()  # a cancelled future of an earlier call must not be reused
             # the payload (the experiment's validated tables) is small: it travels with each task rather
@@ -153,7 +158,7 @@ def sweep(
                 i = futs[fut]
                 s = fut.result()
                 _write_chunk(_chunk_path(out_dir, i), s, digest, i)
-                with open(log_path, "a", encoding="utf-8") as fh:
+                with contextlib.suppress(OSError), open(log_path, "a", encoding="utf-8") as fh:  # a log only
                     fh.write(f"chunk {i} runs {bounds[i][0]}-{bounds[i][1] - 1} written\n")
                 parts[i] = s
                 written += 1
@@ -164,6 +169,15 @@ def sweep(
                     for f in futs:
                         f.cancel()
                     return None
+        except BaseException:
+            # Ctrl-C or a failed chunk: the chunks written stay; the rest is cancelled, and a cluster of
+            # our own is closed within milliseconds with its shutdown noise silenced (issue 21)
+            for f in futs:
+                f.cancel()
+            if own is not None:
+                _quiet_close(own)
+                own = None
+            raise
         finally:
             if own is not None:
                 cluster = getattr(own, "cluster", None)
@@ -171,11 +185,59 @@ def sweep(
                 if cluster is not None:
                     cluster.close()
     res = assemble(exp, concat_summaries([parts[i] for i in range(len(bounds))]))
-    tmp = out_dir / f".results.nc.{os.getpid()}.tmp"
     ds = res.dataset.copy()
     for v in list(ds.variables):
         if ds[v].dtype == object:
             ds[v] = ds[v].astype(str)
-    ds.to_netcdf(tmp, engine="netcdf4")
-    os.replace(tmp, out_dir / "results.nc")
+    write_with(out_dir / "results.nc", lambda tmp: ds.to_netcdf(tmp, engine="netcdf4"), "the sweep results")
     return res
+
+
+CONNECT_TIMEOUT_S = 3.0  # a scheduler that does not answer in this time is not there
+
+
+def connect(address: str, timeout_s: float = CONNECT_TIMEOUT_S):
+    """A ``distributed.Client`` on a scheduler address; one ConfigError line within ``timeout_s`` when the
+    text is not an address or nobody answers there (``distributed`` alone retries for 30 s, then raises an
+    ``OSError`` through a traceback)."""
+    import re
+
+    from layline.errors import field_error
+
+    text = address.strip()
+    if not re.fullmatch(r"(?:(?:tcp|tls|ws|wss|inproc|ucx)://)?[\w.\-\[\]:]+:\d{1,5}", text):
+        raise field_error("--scheduler", address, "a dask scheduler address such as tcp://127.0.0.1:8786")
+    from distributed import Client
+
+    for name in ("distributed", "tornado", "asyncio"):
+        logging.getLogger(name).setLevel(logging.CRITICAL)
+    try:
+        return Client(text, timeout=f"{timeout_s:g}s")
+    except (OSError, TimeoutError, ValueError) as exc:
+        why = " ".join(str(exc).split())[:160] or type(exc).__name__
+        raise ConfigError(f"--scheduler = {address!r}: no dask scheduler answers there within {timeout_s:g} s "
+                          f"({why}): expected a running scheduler (`dask scheduler`), or no --scheduler for a "
+                          "local cluster") from None
+
+
+def _quiet_close(client) -> None:
+    """Close a client and its local cluster at once, after an interruption, without dask's shutdown tracebacks.
+
+    A worker busy in a compiled chunk cannot hear a polite close (that waited for the chunk, seconds): the
+    local worker processes are killed first (each nanny's process), then the cluster closes in milliseconds.
+    """
+    import signal
+
+    for name in ("distributed", "tornado", "asyncio"):
+        logging.getLogger(name).setLevel(logging.CRITICAL)
+    cluster = getattr(client, "cluster", None)
+    for nanny in list(getattr(cluster, "workers", {}).values()):
+        pid = getattr(getattr(getattr(nanny, "process", None), "process", None), "pid", None)
+        if pid:
+            with contextlib.suppress(OSError):
+                os.kill(pid, signal.SIGKILL)
+    with contextlib.suppress(BaseException):
+        client.close(timeout=1)
+    if cluster is not None:
+        with contextlib.suppress(BaseException):
+            cluster.close(timeout=1)

@@ -32,14 +32,19 @@ import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import xarray as xr
 
 from layline.errors import ConfigError
 from layline.files import write_text
+from layline.inputs import read_text
+
+if TYPE_CHECKING:  # xarray is imported where a polar becomes a DataArray: reading and writing need none of it
+    import xarray as xr
 
 GRID_HEADER_TOKENS = ("twa\\tws", "twa/tws", "twa")
+SPEED_MAX_KN = 100.0  # the largest true wind or boat speed a polar may hold [kn]
 READ_FORMATS = ("csv", "expedition", "orc-json", "orc-data")
 WRITE_FORMATS = ("csv", "opencpn", "qtvlm", "orc-csv", "expedition")
 # Names the reader also takes for the grid: every dialect is read by the same grammar.
@@ -79,9 +84,10 @@ class PolarTable:
             raise ConfigError(
                 f"polar {self.name!r}: empty axis (tws_kn {tws.size}, twa_deg {twa.size} values)"
             )
-        if not np.all(np.isfinite(tws)) or np.any(tws < 0) or np.any(np.diff(tws) <= 0):
+        if not np.all(np.isfinite(tws)) or np.any(tws < 0) or np.any(tws > SPEED_MAX_KN) or np.any(np.diff(tws) <= 0):
             raise ConfigError(
-                f"polar {self.name!r}: tws_kn = {tws.tolist()}: expected finite, >= 0, increasing"
+                f"polar {self.name!r}: tws_kn = {tws.tolist()[:20]}: expected knots, finite, within "
+                f"0-{SPEED_MAX_KN:g}, increasing"
             )
         if not np.all(np.isfinite(twa)) or np.any(twa < 0) or np.any(twa > 180) or np.any(np.diff(twa) <= 0):
             raise ConfigError(
@@ -92,9 +98,15 @@ class PolarTable:
                 f"polar {self.name!r}: bsp_kn has shape {bsp.shape}: expected (n_twa, n_tws) = "
                 f"({twa.size}, {tws.size})"
             )
-        if np.any(np.isinf(bsp)) or np.any(bsp[np.isfinite(bsp)] < 0):
+        finite = bsp[np.isfinite(bsp)]
+        if np.any(np.isinf(bsp)) or np.any(finite < 0):
             raise ConfigError(
                 f"polar {self.name!r}: bsp_kn holds negative or infinite speeds: expected >= 0 or NaN"
+            )
+        if np.any(finite > SPEED_MAX_KN):
+            raise ConfigError(
+                f"polar {self.name!r}: boat speeds up to {finite.max():g} kn: expected knots, at most "
+                f"{SPEED_MAX_KN:g} (a time allowance in s/NM read as a speed?)"
             )
         object.__setattr__(self, "tws_kn", tws)
         object.__setattr__(self, "twa_deg", twa)
@@ -143,6 +155,8 @@ class PolarTable:
             value = getattr(self, key)
             if value is not None:
                 coords[coord] = ("tws", value, {"units": units, "long_name": long_name})
+        import xarray as xr
+
         return xr.DataArray(
             self.bsp_kn.T.copy(),
             dims=("tws", "twa"),
@@ -265,14 +279,8 @@ def _fail(path, line: int | None, column: int | None, problem: str) -> ConfigErr
 
 
 def _read_text(path: Path) -> str:
-    try:
-        data = path.read_bytes()
-    except OSError as exc:
-        raise ConfigError(f"{path}: cannot read the polar file ({exc.strerror or exc})") from None
-    try:
-        return data.decode("utf-8-sig")
-    except UnicodeDecodeError:
-        return data.decode("cp1252", errors="replace")  # old Windows tools write ° as 0xB0
+    # old Windows tools write ° as 0xB0: a file that is not UTF-8 is read as cp1252
+    return read_text(path, "polar file", fallback="cp1252")
 
 
 def _content_lines(text: str):
@@ -540,6 +548,8 @@ def _load_json(path: Path):
         return json.loads(text)
     except json.JSONDecodeError as exc:
         raise _fail(path, exc.lineno, exc.colno, f"not valid JSON ({exc.msg})") from None
+    except RecursionError:
+        raise _fail(path, None, None, "JSON nested too deep: expected a polar or certificate file") from None
 
 
 def _certificate_label(cert: dict) -> str:
@@ -670,6 +680,8 @@ def detect_format(path: str | Path) -> str:
             data = json.loads(text)
         except json.JSONDecodeError as exc:
             raise _fail(path, exc.lineno, exc.colno, f"not valid JSON ({exc.msg})") from None
+        except RecursionError:
+            raise _fail(path, None, None, "JSON nested too deep: expected a polar or certificate file") from None
         if isinstance(data, dict) and "vpp" in data:
             return "orc-data"
         return "orc-json"
@@ -776,6 +788,8 @@ def compare_polars(ours: PolarTable, theirs: PolarTable) -> xr.Dataset:
         with np.errstate(divide="ignore", invalid="ignore"):
             d = np.where(b > 0, 100.0 * (a_on - b) / b, np.nan) if relative else a_on - b
         data[label] = ("tws", d, {"units": "percent" if relative else "degree"})
+    import xarray as xr
+
     return xr.Dataset(data, coords=coords, attrs={"ours": ours.source, "theirs": theirs.source})
 
 

@@ -23,6 +23,7 @@ import xarray as xr
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 
 from layline.errors import LaylineError, field_error
+from layline.files import write_with
 
 __all__ = ["animate_race", "frame_times"]
 
@@ -227,9 +228,4 @@ def animate_race(
     anim = FuncAnimation(
         fig, draw, frames=len(times), init_func=lambda: [], blit=False, repeat=False, cache_frame_data=False
     )
-    out.parent.mkdir(parents=True, exist_ok=True)
-    try:
-        anim.save(str(out), writer=writer, dpi=dpi)
-    except OSError as exc:
-        raise LaylineError(f"cannot write the animation {out}: {exc.strerror or exc}") from exc
-    return out
+    return write_with(out, lambda tmp: anim.save(str(tmp), writer=writer, dpi=dpi), "the animation")

@@ -21,17 +21,24 @@ file. All values are stored as u (east) and v (north) [m/s] on (t, y, x), so the
 interpolates velocity components, never angles.
 """
 
+from __future__ import annotations
+
 import logging
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import xarray as xr
 
 from layline.errors import ConfigError, field_error
 from layline.units import KNOT
 
+if TYPE_CHECKING:  # xarray is imported where a file is read: building a steady wind needs none of it
+    import xarray as xr
+
 log = logging.getLogger(__name__)
+
+GRID_SPEED_MAX = 75.0  # [m/s] the fastest surface wind a weather file may hold (a category-5 hurricane's 70)
 
 _SPEED_UNITS = {
     "m s-1": 1.0,
@@ -318,6 +325,10 @@ def grid_from_dataset(
             raise field_error(f"{where}.file", f"{a_name} min {float(spd.min())}", "wind speeds >= 0")
         d = bv * _factor(b, _DIR_UNITS, "degree", where)
         u, v = -spd * np.sin(d), -spd * np.cos(d)
+    fastest = float(np.max(np.hypot(u, v))) if u.size else 0.0
+    if fastest > GRID_SPEED_MAX:
+        raise field_error(f"{where}.file", f"{a_name}, {b_name}: a wind of {fastest:.4g} m/s",
+                          f"wind speeds of at most {GRID_SPEED_MAX:g} m/s at every node (a surface wind)")
     if "time" in roles:
         t = _seconds(ds, roles["time"], start_time, where)
     else:
@@ -414,6 +425,8 @@ def open_wind_file(path: str | Path, field: str = "wind.file", *, grib_filter=No
         open_kw = {"engine": "cfgrib", "backend_kwargs": {"filter_by_keys": keys, "indexpath": ""}}
     kind = "GRIB" if open_kw else "NetCDF-CF"
     try:
+        import xarray as xr
+
         ds = xr.open_dataset(p, **open_kw)
     except Exception as exc:  # netCDF4, HDF5 and eccodes raise OSError, ValueError, RuntimeError, ...
         raise field_error(field, str(path), f"a readable {kind} file ({_why(exc)})") from None

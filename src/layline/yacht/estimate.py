@@ -26,10 +26,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Annotated
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, ValidationError
 
-from layline.errors import ConfigError, validation_message
+from layline.errors import ConfigError
+from layline.inputs import Between, validation_message
 from layline.units import RHO_WATER
 
 RHO_LEAD = 11340.0  # [kg/m3] ballast density (lead)
@@ -118,33 +120,37 @@ class Certificate:
     source: str = ""
 
 
+Length = Annotated[float, Between(0.0, 100.0, "m", lo_open=True)]  # a design dimension (the yacht file's own
+# bounds, docs/inputs.md, then apply to the yacht built from it)
+
+
 class Design(BaseModel):
     """Design data the user knows and the certificate lacks; each replaces the estimate of that quantity."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    lwl: float | None = Field(default=None, gt=0.0)
-    bwl: float | None = Field(default=None, gt=0.0)
-    tc: float | None = Field(default=None, gt=0.0)  # canoe-body draft
-    freeboard: float | None = Field(default=None, gt=0.0)
-    cp: float | None = Field(default=None, gt=0.3, lt=0.8)
-    ballast: float | None = Field(default=None, gt=0.0)  # [kg]
-    ballast_depth: float | None = Field(default=None, gt=0.0)  # of the ballast's CG below the waterline [m]
-    vcg: float | None = None  # CG height above the waterline (negative below) [m]
-    gm: float | None = Field(default=None, gt=0.0)
-    p: float | None = Field(default=None, gt=0.0)
-    e: float | None = Field(default=None, gt=0.0)
-    i: float | None = Field(default=None, gt=0.0)
-    j: float | None = Field(default=None, gt=0.0)
-    lpg: float | None = Field(default=None, gt=0.0)
-    bad: float | None = Field(default=None, gt=0.0)
-    keel_root_chord: float | None = Field(default=None, gt=0.0)
-    keel_tip_chord: float | None = Field(default=None, gt=0.0)
-    keel_span: float | None = Field(default=None, gt=0.0)
-    bulb_volume: float | None = Field(default=None, ge=0.0)
-    rudder_root_chord: float | None = Field(default=None, gt=0.0)
-    rudder_tip_chord: float | None = Field(default=None, gt=0.0)
-    rudder_span: float | None = Field(default=None, gt=0.0)
+    lwl: Length | None = None
+    bwl: Length | None = None
+    tc: Length | None = None  # canoe-body draft
+    freeboard: Length | None = None
+    cp: Annotated[float, Between(0.3, 0.8, lo_open=True, hi_open=True)] | None = None
+    ballast: Annotated[float, Between(0.0, 5.0e5, "kg", lo_open=True)] | None = None  # [kg]
+    ballast_depth: Length | None = None  # of the ballast's CG below the waterline [m]
+    vcg: Annotated[float, Between(-20.0, 50.0, "m")] | None = None  # CG height above the waterline (negative below)
+    gm: Annotated[float, Between(0.0, 50.0, "m", lo_open=True)] | None = None
+    p: Length | None = None
+    e: Length | None = None
+    i: Length | None = None
+    j: Length | None = None
+    lpg: Length | None = None
+    bad: Length | None = None
+    keel_root_chord: Length | None = None
+    keel_tip_chord: Length | None = None
+    keel_span: Length | None = None
+    bulb_volume: Annotated[float, Between(0.0, 100.0, "m^3")] | None = None
+    rudder_root_chord: Length | None = None
+    rudder_tip_chord: Length | None = None
+    rudder_span: Length | None = None
 
 
 def design_from_dict(data: dict, where: str = "design") -> Design:
