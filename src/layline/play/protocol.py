@@ -14,7 +14,8 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError
 
-from layline.errors import ConfigError, validation_message
+from layline.errors import ConfigError
+from layline.inputs import validation_message
 
 MAX_BYTES = 4096  # the largest message a page may send (larger: the WebSocket is closed, 1009)
 RATE = 20.0  # messages a second a page may send on average ...
