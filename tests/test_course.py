@@ -18,6 +18,8 @@ from layline.course import (
     build_course,
     course_from_waypoints,
     crossing,
+)
+from layline.laylines import (
     distance_to_layline,
     gybe_headings,
     layline_headings,

@@ -43,6 +43,7 @@ LAYERS = {
     "integrate": 1,
     "wind": 1,
     "course": 1,
+    "laylines": 1,
     "interaction": 1,
     "crew": 2,
     "kernel": 3,

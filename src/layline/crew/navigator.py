@@ -38,7 +38,6 @@ from layline.course import (
     _compass,
     bearing_distance,
     target_point,
-    track_line_intersection,
 )
 from layline.crew.helmsman import FIXED_AWA, FIXED_HEADING, FIXED_TWA, HS_MANOEUVRE
 from layline.crew.observation import (
@@ -94,6 +93,7 @@ from layline.events import (
     EV_TACK,
 )
 from layline.inputs import Between, Text, validation_message
+from layline.laylines import track_line_intersection
 from layline.units import DEG, NAUTICAL_MILE, sign, wrap_pi
 
 # leg kinds
