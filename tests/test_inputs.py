@@ -15,12 +15,12 @@ from layline.inputs import Between, IsoTime, Text, parse_iso_time, parse_toml, r
 def _input_models():
     """Every pydantic model a user's file is validated with (scenario, wind, course, crew, yacht, experiment)."""
     from layline import course, scenario
-    from layline.crew import helmsman, navigator, trimmer
+    from layline.crew import helmsman, navigator, strategy, trimmer
     from layline.experiment import schema
     from layline.wind import spec
     from layline.yacht import estimate, params
 
-    mods = (scenario, spec, course, helmsman, navigator, trimmer, params, schema, estimate)
+    mods = (scenario, spec, course, helmsman, navigator, strategy, trimmer, params, schema, estimate)
     found = []
     for m in mods:
         for obj in vars(m).values():

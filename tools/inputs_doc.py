@@ -84,7 +84,7 @@ def _model_table(model, title: str) -> list[str]:
 def render() -> str:
     from layline import cli_guards as cli
     from layline import course, inputs, scenario
-    from layline.crew import helmsman, navigator, trimmer
+    from layline.crew import helmsman, strategy, trimmer
     from layline.decision import MAX_CELLS, PAYOFF_MAX
     from layline.errors import VALUE_CHARS
     from layline.experiment import schema
@@ -125,7 +125,7 @@ def render() -> str:
     out += _model_table(scenario.Start, "[boats.start]")
     out += _model_table(helmsman.HelmSettings, "[boats.helmsman]")
     out += _model_table(trimmer.TrimSettings, "[boats.trimmer]")
-    out += _model_table(navigator.StrategySettings, "[boats.strategy]")
+    out += _model_table(strategy.StrategySettings, "[boats.strategy]")
     out += _model_table(spec.WindSpec, "[wind]")
     for m in (spec.ScheduleChange, spec.Schedule, spec.Oscillating, spec.Persistent, spec.Gusts, spec.StochasticShifts):
         out += _model_table(m, f"[[wind.components]]: {m.__name__}")

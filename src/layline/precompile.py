@@ -42,8 +42,10 @@ def _child_parts():
 
     from layline.course import build_course
     from layline.crew.helmsman import build_helm, helm_step, new_helm_state
-    from layline.crew.navigator import build_nav, nav_step, new_nav_state, strategy_settings
+    from layline.crew.navigator import nav_step
+    from layline.crew.navstate import new_nav_state
     from layline.crew.observation import new_observation
+    from layline.crew.strategy import build_nav, strategy_settings
     from layline.crew.trimmer import build_trim, new_trim_state, trim_step
     from layline.kernel.boat import rk4_boat
     from layline.wind.field import build_bank, build_wind

@@ -22,7 +22,8 @@ from numba.typed import List as TypedList
 from layline import precompile
 from layline.course import CourseModel
 from layline.crew.helmsman import FIXED_AWA, FIXED_HEADING, FIXED_TWA, HelmParams
-from layline.crew.navigator import (
+from layline.crew.navigator import apply_order
+from layline.crew.navstate import (
     LEG_RUN,
     NS_DECISION,
     NS_GYBES,
@@ -30,6 +31,11 @@ from layline.crew.navigator import (
     NS_MODE,
     NS_TACKS,
     NS_TARGET,
+    WHY_ORDER,
+    begin_manoeuvre,
+)
+from layline.crew.observation import O_LEG_KIND, O_TWA, OBS_NAMES
+from layline.crew.strategy import (
     P_CLEAR_AIR,
     P_TACK_ON_HEADERS,
     RESP_DELAY,
@@ -39,11 +45,7 @@ from layline.crew.navigator import (
     RESP_KEEP_CLEAR,
     RESP_RULE,
     RESP_TACK_NOW,
-    WHY_ORDER,
-    apply_order,
-    begin_manoeuvre,
 )
-from layline.crew.observation import O_LEG_KIND, O_TWA, OBS_NAMES
 from layline.crew.trimmer import TrimParams
 from layline.errors import ConfigError
 from layline.events import (

@@ -28,7 +28,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from layline.course import W_RX, W_RY, Course, Marks, build_course, parse_course
 from layline.crew.helmsman import build_helm, helm_settings
-from layline.crew.navigator import StrategySettings, build_nav, strategy_settings
+from layline.crew.strategy import StrategySettings, build_nav, strategy_settings
 from layline.crew.trimmer import build_trim, trim_settings
 from layline.errors import ConfigError
 from layline.inputs import (

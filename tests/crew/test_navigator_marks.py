@@ -14,7 +14,7 @@ import pytest
 
 from layline import results, scenario
 from layline.course import build_course
-from layline.crew.navigator import mark_bear_off, mark_layline, onto_rounding_tack
+from layline.crew.approach import mark_bear_off, mark_layline, onto_rounding_tack
 from layline.units import DEG
 
 DATA = Path(__file__).parents[1] / "data"

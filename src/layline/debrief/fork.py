@@ -28,8 +28,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from layline.course import target_point
-from layline.crew.navigator import LEG_RUN, NS_MANUAL, NS_SCHEDULED, P_POLICY
+from layline.crew.navstate import LEG_RUN, NS_MANUAL, NS_SCHEDULED
 from layline.crew.observation import O_LEG_KIND, O_T
+from layline.crew.strategy import P_POLICY
 from layline.events import DEC_NONE
 from layline.kernel.encounters import REL_OTHER
 from layline.kernel.state import FLEET_WIDE, FleetState

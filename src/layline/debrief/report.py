@@ -34,7 +34,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from layline import __version__
-from layline.crew.navigator import P_CLEAR_AIR, P_TACK_ON_HEADERS
+from layline.crew.strategy import P_CLEAR_AIR, P_TACK_ON_HEADERS
 from layline.debrief.fork import dmg_toward_mark, sail_forks
 from layline.debrief.kinds import CREW, kind_of, order_from_json
 from layline.debrief.session import Session, command_from_json

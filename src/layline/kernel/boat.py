@@ -17,7 +17,8 @@ from numba import njit
 
 from layline.course import advance
 from layline.crew.helmsman import helm_step
-from layline.crew.navigator import NS_MODE, NS_TARGET, nav_step
+from layline.crew.navigator import nav_step
+from layline.crew.navstate import NS_MODE, NS_TARGET
 from layline.crew.observation import (
     O_AIR_DB,
     O_AIR_FS,

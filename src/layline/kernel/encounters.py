@@ -22,7 +22,7 @@ import numpy as np
 from numba import njit
 
 from layline.course import W_AX, W_AY, W_BX, W_BY, W_PX, W_PY, W_RX, W_RY, W_SIDE, WP_GATE, WP_MARK
-from layline.crew.navigator import NS_MODE, NS_PENALTY, NS_TARGET, P_LOOK, P_TWA_UP_HDG
+from layline.crew.navstate import NS_MODE, NS_PENALTY, NS_TARGET
 from layline.crew.observation import (
     O_GW_BEST,
     O_GW_DOWN,
@@ -36,6 +36,7 @@ from layline.crew.observation import (
     O_ROW_BUSY,
     O_TACK_OK,
 )
+from layline.crew.strategy import P_LOOK, P_TWA_UP_HDG
 from layline.events import EV_INCIDENT, ST_RACING
 from layline.interaction import hull as H
 from layline.interaction import marks as M

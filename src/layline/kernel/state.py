@@ -14,7 +14,7 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 
 from layline.crew.helmsman import new_helm_state
-from layline.crew.navigator import NS_TARGET, new_nav_state
+from layline.crew.navstate import NS_TARGET, new_nav_state
 from layline.crew.observation import new_observation
 from layline.crew.trimmer import new_trim_state
 from layline.errors import ConfigError

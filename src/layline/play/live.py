@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from layline.crew.navigator import LEG_RUN, NS_TWD_F, NS_TWD_REF
+from layline.crew.navstate import LEG_RUN, NS_TWD_F, NS_TWD_REF
 from layline.crew.observation import O_LEG_KIND, O_MARK_DIST, O_TWA, O_TWD, O_TWS
 from layline.debrief.kinds import kind_of, order_from_json, order_json, prompt_dict
 from layline.debrief.session import SessionWriter, command_from_json, command_json
