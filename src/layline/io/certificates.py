@@ -26,15 +26,9 @@ import numpy as np
 
 from layline.errors import ConfigError
 from layline.fit import CertificatePolar
-from layline.io.polars import (
-    ORC_FORMS,
-    PolarTable,
-    _load_json,
-    _select_certificate,
-    detect_format,
-    parse_orc_certificate,
-    parse_orc_data,
-)
+from layline.io.polar_json import ORC_FORMS, _load_json, _select_certificate, parse_orc_certificate, parse_orc_data
+from layline.io.polar_table import PolarTable
+from layline.io.polars import detect_format
 from layline.units import DEG, KNOT
 from layline.yacht.estimate import Certificate
 
