@@ -65,6 +65,7 @@ LAYERS = {
     "cli_play": 5,
     "play": 5,
     "cli_race": 5,
+    "cli_results": 5,
     "__main__": 5,
     "__init__": 0,
 }
