@@ -84,7 +84,7 @@ class BoatEntry:
     model: YachtModel
     helm: HelmParams
     trim: TrimParams
-    nav: np.ndarray  # navigator parameter row (crew.navigator.build_nav)
+    nav: np.ndarray  # navigator parameter row (crew.strategy.build_nav)
     state: np.ndarray  # initial state (yacht.dynamics layout)
     command: np.ndarray  # initial command
     wind_index: int = 0

@@ -2,8 +2,9 @@
 away (heading up) to pass a mark on its side.
 
 Pure compiled functions of the compiled course (``layline.course``), the boat's position and the wind
-(docs/crew.md, marks and laylines); ``layline.crew.navigator`` calls them each tick. Conventions as there:
-TWD where the wind comes from, compass radians; the tack sign s = +1 on starboard, -1 on port.
+(docs/crew.md, "Laylines to a mark" and "Gates and lines"); ``layline.crew.navigator`` calls them each
+tick. Conventions as there: TWD where the wind comes from, compass radians; the tack sign s = +1 on
+starboard, -1 on port.
 """
 
 from __future__ import annotations

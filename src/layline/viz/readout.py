@@ -50,7 +50,7 @@ __all__ = [
     "race_events", "select_run", "wind_at", "wind_series", "wrap180_deg",
 ]
 
-LEG_BEAT, LEG_REACH, LEG_RUN = 0, 1, 2  # layline.crew.navigator's leg kinds, as recorded in leg_kind
+LEG_BEAT, LEG_REACH, LEG_RUN = 0, 1, 2  # layline.crew.navstate's leg kinds, as recorded in leg_kind
 WP_MARK, WP_GATE, WP_LINE = 0, 1, 2  # layline.course's waypoint kinds, as recorded in course_kind
 # events of the log shown in the pictures (the others, e.g. "recovered" or "shift", are crew detail)
 SHOWN_EVENTS = ("start", "tack", "gybe", "layline", "rounding", "finish", "capsize", "diverged", "out_of_time")
