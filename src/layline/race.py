@@ -190,8 +190,10 @@ class Runner:
         self.n_rec = self.n_steps // record_every + 1 if record else 1
         self.rec_every = record_every if record else self.n_steps + 1
         self.interaction = interaction or Interaction()
-        if self.interaction.every < 1:
-            raise ConfigError(f"interaction every = {self.interaction.every}: expected at least one step")
+        for name in ("every", "shadow_every"):
+            if getattr(self.interaction, name) < 1:
+                raise ConfigError(f"interaction {name} = {getattr(self.interaction, name)}: expected at least one "
+                                  "step")
         lock = self.interaction.on
         self.state = new_fleet_state([bt.state for bt in boats], [bt.command for bt in boats],
                                      [bt.start_target for bt in boats], self.n_rec, interacting=lock)
@@ -230,7 +232,8 @@ class Runner:
                           (self.interaction.wind_shadow, self.interaction.rules, self.interaction.penalty_deg),
                           self.hull, self.poly, s.RB, s.REL, s.INC, s.INC_N),
                          (self.dt, end, self.n_steps, self.helm_every, self.trim_every, self.rec_every,
-                          self.interaction.every), s.traj, (s.ev_t, s.ev_kind, s.ev_val, s.ev_n))
+                          self.interaction.every, self.interaction.shadow_every), s.traj,
+                         (s.ev_t, s.ev_kind, s.ev_val, s.ev_n))
             return
         self._kernel(s.Y, s.C, s.OBS, s.REC, s.HS, s.TS, s.NS, self.helms, self.trims, self.navp, sh[0],
                      self.model_idx, sh[1], self.wind_idx, sh[2], s.TG, s.DEBT, s.STATUS, s.T_FINISH, s.STEP,

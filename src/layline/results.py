@@ -170,7 +170,10 @@ def _check_layout(ds: xr.Dataset, p: Path) -> None:
     from layline.inputs import Text
 
     course = [v for v in ds.data_vars if str(v).startswith("course_")]
-    wanted = [*(TRACK_VARS if "time" in ds.dims else ()), *(_COURSE_VARS if course else ())]
+    # the interaction's variables are recorded only when boats interacted (a race of boats that sail alone
+    # is bit-identical to one from before boats met)
+    solo = [v for v in TRACK_VARS if v not in INTERACTION_VARS]
+    wanted = [*(solo if "time" in ds.dims else ()), *(_COURSE_VARS if course else ())]
     missing = [v for v in wanted if v not in ds]
     if missing:
         raise ConfigError(f"{p}: variables {missing[:5]}{' ...' if len(missing) > 5 else ''} are missing: "

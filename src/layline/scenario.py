@@ -135,7 +135,9 @@ class InteractionSpec(_Model):
     wind_shadow: bool = False  # each rig's wake disturbs the wind of the boats in it
     rules: bool = False  # the racing rules (RRS Part 2): crews keep clear, incidents are judged (docs/rules.md)
     penalty: Literal["two_turns", "one_turn", "none"] = "two_turns"  # what a breach costs (RRS 44.2)
-    every_s: Annotated[float, Between(0.0, 2.0, "s", lo_open=True)] = 0.5  # how often the interaction is evaluated
+    every_s: Annotated[float, Between(0.0, 2.0, "s", lo_open=True)] = 0.2  # how often the rules are judged
+    # how often the wakes are evaluated (a wake changes over seconds: docs/model.md 14.6)
+    shadow_every_s: Annotated[float, Between(0.0, 5.0, "s", lo_open=True)] = 0.5
 
 
 class Scenario(_Model):
@@ -152,10 +154,12 @@ class Scenario(_Model):
 
     @model_validator(mode="after")
     def _interaction_steps(self):
-        k = self.interaction.every_s / self.simulation.dt_s
-        if abs(k - round(k)) > 1e-9 * max(1.0, k) or round(k) < 1:
-            raise ValueError(f"interaction.every_s = {self.interaction.every_s}: expected a whole multiple of "
-                             f"simulation.dt_s = {self.simulation.dt_s}")
+        for name in ("every_s", "shadow_every_s"):
+            v = getattr(self.interaction, name)
+            k = v / self.simulation.dt_s
+            if abs(k - round(k)) > 1e-9 * max(1.0, k) or round(k) < 1:
+                raise ValueError(f"interaction.{name} = {v}: expected a whole multiple of simulation.dt_s = "
+                                 f"{self.simulation.dt_s}")
         return self
 
     @model_validator(mode="after")
@@ -537,7 +541,8 @@ def build(sc: Scenario, policies: dict | None = None, wind_fields: list[WindFiel
         trim_every=int(round(sim.trim_period_s / dt)),
         yachts=yachts,
         interaction=Interaction(wind_shadow=sc.interaction.wind_shadow, rules=sc.interaction.rules,
-                                penalty=sc.interaction.penalty, every=int(round(sc.interaction.every_s / dt))),
+                                penalty=sc.interaction.penalty, every=int(round(sc.interaction.every_s / dt)),
+                                shadow_every=int(round(sc.interaction.shadow_every_s / dt))),
     )
 
 

@@ -1,7 +1,8 @@
 """The lockstep fleet loop: boats that interact advance the same step together and meet only between steps.
 
-DESIGN rule 11. At a common step S every racing boat has sailed the same time. Every ``inter_every``
-steps, before the boats move, the interaction is computed from the fleet's state at the start of the
+DESIGN rule 11. At a common step S every racing boat has sailed the same time. Every ``shadow_every``
+steps (the wakes) and every ``rules_every`` steps (the racing rules), before the boats move, the
+interaction is computed from the fleet's state at the start of the
 step as a pure function of all boats' states (``interact``): each boat sheds its wake
 (``interaction.wake``), the neighbour grid (``interaction.grid``) finds who can reach whom, and each boat
 gets the disturbance of its wind (a speed factor and a turn) that its sails and instruments feel until
@@ -145,7 +146,7 @@ def _advance_lockstep(fleet, crews, models_t, model_idx, banks_t, wind_idx, cour
     ``fleet = (Y, C, OBS, REC, HS, TS, NS)``, ``crews = (helms, trims, navp)``, ``prog = (TG, DEBT,
     STATUS, T_FINISH, STEP, PENDING, NAV_SKIP)``, ``inter = (WAKE, WAKE_N, CUR, DIST, GROUP, LOCK, (wind
     shadow, rules, penalty degrees), HULL, POLY, RB, REL, INC, INC_N)`` (``kernel.encounters``),
-    ``clock = (dt, step_end, n_steps, helm_every, trim_every, record_every, inter_every)``. Thread block j
+    ``clock = (dt, step_end, n_steps, helm_every, trim_every, record_every, rules_every, shadow_every)``. Thread block j
     sails boats j, j + n, ... with its own copies of the yachts, wind and course (as ``fleet.advance_fleet``).
     Stops at a step where a boat waits for its Python policy (``PENDING``), with that step's boats that
     have not yet taken it still at it.
@@ -155,14 +156,14 @@ def _advance_lockstep(fleet, crews, models_t, model_idx, banks_t, wind_idx, cour
     TG, DEBT, STATUS, T_FINISH, STEP, PENDING, NAV_SKIP = prog
     WAKE, WAKE_N, CUR, DIST, GROUP, LOCK, how, HULL, POLY, RB, REL, INC, INC_N = inter
     shadow, rules, penalty_deg = how
-    dt, step_end, n_steps, helm_every, trim_every, record_every, inter_every = clock
+    dt, step_end, n_steps, helm_every, trim_every, record_every, rules_every, shadow_every = clock
     nt = len(models_t)
     nb = Y.shape[0]
     S = LOCK[L_STEP]
     while S < step_end:
-        if S % inter_every == 0 and LOCK[L_INTER] != S:
+        if LOCK[L_INTER] != S:
             t = S * dt
-            if shadow:
+            if shadow and S % shadow_every == 0:
                 gx0, gy0, gcell, nx, ny, start, items, active, boxes = _interact_c(
                     t, Y, C, REC, STATUS, models_t[0], model_idx, banks_t[0], wind_idx, WAKE, WAKE_N, CUR, DIST,
                     GROUP)
@@ -172,17 +173,21 @@ def _advance_lockstep(fleet, crews, models_t, model_idx, banks_t, wind_idx, cour
                     for r in range(j, nb, nt):
                         _feel_c(r, t, Y, C, STATUS, models_t[j], model_idx, banks_t[j], wind_idx, WAKE, WAKE_N,
                                 CUR, DIST, GROUP, grid, boxes, active)
-            if rules:
+            if rules and S % rules_every == 0:
                 twd = np.zeros(nb)
                 for b in range(nb):
                     if STATUS[b] == ST_RACING:
                         twd[b] = sample(banks_t[0], wind_idx[b], t, Y[b, dyn.IX], Y[b, dyn.IY])[1]
                 encounters(t, Y, OBS, NS, STATUS, navp, models_t[0], model_idx, twd, GROUP, HULL, POLY, RB, REL, INC,
-                           INC_N, courses_t[0], TG, penalty_deg, inter_every * dt, log)
+                           INC_N, courses_t[0], TG, penalty_deg, rules_every * dt, log)
             LOCK[L_INTER] = S
         # between two evaluations the boats do not meet: each sails its own span to the next one (one
         # parallel region per span, not per step), the disturbance held
-        s_next = min((S // inter_every + 1) * inter_every, step_end)
+        s_next = step_end
+        if shadow:
+            s_next = min(s_next, (S // shadow_every + 1) * shadow_every)
+        if rules:
+            s_next = min(s_next, (S // rules_every + 1) * rules_every)
         span = (dt, s_next, n_steps, helm_every, trim_every, record_every)
         for jj in prange(nt):
             j = np.int64(jj)
