@@ -170,7 +170,8 @@ def _check_layout(ds: xr.Dataset, p: Path) -> None:
     from layline.inputs import Text
 
     course = [v for v in ds.data_vars if str(v).startswith("course_")]
-    wanted = [*(TRACK_VARS if "time" in ds.dims else ()), *(_COURSE_VARS if course else ())]
+    solo = [v for v in TRACK_VARS if v not in INTERACTION_VARS]  # the disturbance only when boats interacted
+    wanted = [*(solo if "time" in ds.dims else ()), *(_COURSE_VARS if course else ())]
     missing = [v for v in wanted if v not in ds]
     if missing:
         raise ConfigError(f"{p}: variables {missing[:5]}{' ...' if len(missing) > 5 else ''} are missing: "
