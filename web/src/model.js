@@ -32,6 +32,13 @@ export function buildModel(data) {
     reef: toArray(b.reef),
     flat: toArray(b.flat),
     sails: Array.isArray(b.sails) ? b.sails.map(String) : null,
+    // boats that interact (optional): the wind the others' wakes took away, who disturbed most, the shadow
+    tws: toArray(b.tws_kn),
+    dtws: toArray(b.dtws_kn),
+    dtwd: toArray(b.dtwd_deg),
+    disturber: toArray(b.disturber),
+    shadow: toArray(b.shadow_m),
+    mast: Number(b.mast_m) > 0 ? Number(b.mast_m) : 1.4 * (Number(b.loa_m) > 0 ? Number(b.loa_m) : defaultLoa),
     hint: 0,
   }));
   const wind = data.wind || {};
@@ -94,8 +101,25 @@ export function buildModel(data) {
     .filter((d) => d && Number.isFinite(d.t))
     .sort((a, b) => a.t - b.t);
 
+  // the racing rules (optional): incidents at the boat at fault's position, penalty turns as spans
+  const incidents = (data.incidents || [])
+    .map((e) => {
+      const boat = byName.get(String(e.boat));
+      return boat ? { ...e, t: +e.t, x: +e.x, y: +e.y, boat, other: String(e.other), contact: Boolean(e.contact) } : null;
+    })
+    .filter((e) => e && Number.isFinite(e.t))
+    .sort((a, b) => a.t - b.t);
+  const penalties = (data.penalties || [])
+    .map((p) => {
+      const boat = byName.get(String(p.boat));
+      return boat ? { ...p, t0: +p.t0, t1: +p.t1, deg: +p.deg, boat } : null;
+    })
+    .filter((p) => p && Number.isFinite(p.t0) && Number.isFinite(p.t1));
+  const hasAir = boats.some((b) => b.dtws && b.shadow);
+  const hasRules = Array.isArray(data.incidents);
+
   return {
-    meta, boats, wind: w, marks, lines, events, decisions, t0, t1, twdMedian,
+    meta, boats, wind: w, marks, lines, events, decisions, t0, t1, twdMedian, incidents, penalties, hasAir, hasRules,
     center: [(xmin + xmax) / 2, (ymin + ymax) / 2],
     bbox: [xmin, ymin, xmax, ymax],
     extent,
@@ -121,7 +145,26 @@ export function sampleBoat(b, t, out = {}) {
   out.set = step(b.set, loc);
   out.reef = lerp(b.reef, loc);
   out.flat = lerp(b.flat, loc);
+  if (b.dtws) {
+    out.tws = lerp(b.tws, loc);
+    out.dtws = lerp(b.dtws, loc);
+    out.dtwd = lerp(b.dtwd, loc);
+    out.disturber = step(b.disturber, loc);
+    out.shadow = lerp(b.shadow, loc);
+  } else {
+    out.tws = NaN; out.dtws = NaN; out.dtwd = NaN; out.disturber = NaN; out.shadow = NaN;
+  }
   return out;
+}
+
+// a boat sails in disturbed air when the others' wakes turn its wind by more than 0.5° or take more than
+// 2 % of its speed (docs/replay.md)
+export const DIRTY_DTWD_DEG = 0.5;
+export const DIRTY_DTWS_FRACTION = 0.02;
+
+/** True when sample s (of sampleBoat) is in disturbed air. */
+export function inDirtyAir(s) {
+  return Math.abs(s.dtwd) > DIRTY_DTWD_DEG || s.dtws < -DIRTY_DTWS_FRACTION * s.tws;
 }
 
 /** The kind of sail set s of boat b: "jib", or the kite's kind ("asymmetric" when not known). */

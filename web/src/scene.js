@@ -17,7 +17,7 @@ const SEA = 0x1f5c85;
 const MAX_TRAIL_SEGMENTS = 24000;
 
 /** A text label that keeps its size on the screen (`height`: fraction of the view's height). */
-function label(text, color, height = 0.028) {
+export function label(text, color, height = 0.028) {
   const c = document.createElement('canvas');
   const ctx = c.getContext('2d');
   const font = 'bold 44px system-ui, sans-serif';

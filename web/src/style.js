@@ -30,6 +30,19 @@ body { font: 13px/1.35 system-ui, -apple-system, "Segoe UI", Roboto, "DejaVu San
 #slider { flex: 1 1 300px; min-width: 200px; margin: 0 7px; accent-color: #ffe14d; }
 button, select { font: inherit; color: #0b1f33; background: #eaf2fa; border: 0; border-radius: 4px; padding: 3px 8px; }
 #play { min-width: 58px; font-weight: 600; }
+#fleet.air .head, #fleet.air .boat-row { grid-template-columns: 26px 12px minmax(70px, 120px) repeat(6, 52px) 62px 128px; }
+#fleet .head .air, .boat-row .air { white-space: nowrap; overflow: hidden; text-overflow: ellipsis; font-size: 12px; padding-left: 6px; }
+.boat-row.dirty { box-shadow: inset 3px 0 0 #ff7a1a; }
+.boat-row.dirty .air { color: #ffb27a; }
+.boat-row.penalty .name { color: #ffe14d; }
+#shadow-toggle.on { background: #ffe14d; }
+#incidents { top: 150px; left: 10px; max-width: 300px; max-height: calc(100% - 330px); overflow-y: auto; font-size: 12px; padding: 6px 8px; }
+#incidents .head { font-size: 11px; opacity: .75; padding-bottom: 3px; border-bottom: 1px solid rgba(255,255,255,.15); }
+.incident { display: flex; gap: 6px; align-items: center; cursor: pointer; opacity: .45; padding: 1px 2px; border-radius: 3px; }
+.incident.past { opacity: 1; }
+.incident:hover { background: rgba(255,255,255,.08); }
+.incident .when { font-variant-numeric: tabular-nums; min-width: 34px; text-align: right; }
+.incident.contact { color: #ff8797; }
 #legend { position: absolute; left: 10px; bottom: 120px; font-size: 11px; opacity: .85; }
 #legend span { margin-right: 10px; }
 #message { position: absolute; top: 40%; left: 0; right: 0; text-align: center; font-size: 16px; }

@@ -60,7 +60,7 @@ export class UI {
     this.needle = svg.querySelector('#wind-needle');
     this.windText = el('div', { id: 'wind-text' }, wind, '');
 
-    const fleet = el('div', { id: 'fleet', class: 'panel' }, body);
+    const fleet = el('div', { id: 'fleet', class: model.hasAir ? 'panel air' : 'panel' }, body);
     const head = el('div', { class: 'head' }, fleet);
     for (const [txt, cls, tip] of [
       ['Pos', 'num', 'position in the fleet'], ['', '', ''], ['Boat', '', ''],
@@ -68,6 +68,7 @@ export class UI {
       ['Heel', 'num', 'heel (S = to starboard)'], ['TWA', 'num', 'true wind angle (S = starboard tack)'],
       ['AWA', 'num', 'apparent wind angle'], ['Rudder', 'num', 'rudder angle (+ turns to starboard)'],
       ['DTM', 'num', 'distance to the next mark'],
+      ...(model.hasAir ? [['Air', 'air', 'the wind other boats\' wakes took: Δ TWS, Δ TWD (+ veer) and the boat that disturbs most; orange: disturbed air (|Δ TWD| > 0.5° or Δ TWS < −2 %)']] : []),
     ]) el('span', { class: cls, title: tip }, head, txt);
     this.list = el('div', { id: 'boat-list' }, fleet);
     head.title = 'click to fold or unfold the fleet list';
@@ -80,6 +81,7 @@ export class UI {
       el('span', { class: 'swatch', style: `background:${b.color}` }, row);
       cells.name = el('span', { class: 'name', title: b.name }, row, b.name);
       for (const k of ['bsp', 'vmg', 'heel', 'twa', 'awa', 'rudder', 'dtm']) cells[k] = el('span', { class: `num ${k}` }, row, '');
+      if (model.hasAir) cells.air = el('span', { class: 'air' }, row, '');
       row.addEventListener('click', () => this.h.onFollow(b.index));
       return { row, cells, last: {} };
     });
@@ -132,10 +134,36 @@ export class UI {
     this.size = el('select', { id: 'boat-size', title: 'boats drawn larger than life so they can be seen on the course' }, ctl);
     for (const s of [1, 2, 4, 8]) el('option', { value: String(s) }, this.size, `${s}×`);
     this.size.addEventListener('change', () => this.h.onBoatScale(Number(this.size.value)));
+    if (model.hasAir) {
+      this.shadowBtn = el('button', {
+        id: 'shadow-toggle', 'aria-pressed': 'false',
+        title: 'each boat\'s wind-shadow zone, schematic: downstream along its apparent wind, to where the header falls to 1° (key Z)',
+      }, ctl, '◭ shadows');
+      this.shadowBtn.addEventListener('click', () => this.h.onShadows());
+    }
+    this.incidentRows = [];
+    if (model.incidents.length) {
+      const panel = el('div', { id: 'incidents', class: 'panel' }, body);
+      el('div', { class: 'head', title: 'incidents of the racing rules: the boat at fault, the rule, the other boat (click to go there)' }, panel,
+        `Incidents (${model.incidents.length})`);
+      const list = el('div', { id: 'incident-list' }, panel);
+      for (const e of model.incidents) {
+        const row = el('div', { class: e.contact ? 'incident contact' : 'incident' }, list);
+        row.title = `${fmtClock(e.t)}: ${e.boat.name} broke rule ${e.rule} against ${e.other === 'mark' ? 'a mark' : e.other}`
+          + ` (${e.contact ? 'contact' : 'no contact'})`;
+        el('span', { class: 'when' }, row, fmtClock(e.t));
+        el('span', { class: 'swatch', style: `background:${e.boat.color}` }, row);
+        el('span', {}, row, `${e.boat.name} ✕ ${e.other} · rule ${e.rule}${e.contact ? ' · contact' : ''}`);
+        row.addEventListener('click', () => this.h.onSeek(e.t));
+        this.incidentRows.push({ row, t: e.t, past: null });
+      }
+    }
 
     const legend = el('div', { id: 'legend', class: 'panel' }, body);
     legend.innerHTML = '<span style="color:#d7263d">◖ leave to port</span><span style="color:#1b9e4b">◗ leave to starboard</span>'
-      + '<span>◆ tack / gybe</span><span>▼ rounding / finish</span>';
+      + '<span>◆ tack / gybe</span><span>▼ rounding / finish</span>'
+      + (model.hasAir ? '<span style="color:#ff7a1a">◯ disturbed air</span>' : '')
+      + (model.incidents.length ? '<span style="color:#ffb020">✕ incident</span><span style="color:#ff1f3d">✕ contact</span>' : '');
     this.message = null;
     this.sailor = -1;
     window.addEventListener('resize', () => this.drawStrip());
@@ -145,6 +173,12 @@ export class UI {
   showMessage(text) {
     this.message = this.message || el('div', { id: 'message' }, document.body);
     this.message.textContent = text;
+  }
+
+  setShadows(on) {
+    if (!this.shadowBtn) return;
+    this.shadowBtn.setAttribute('aria-pressed', on ? 'true' : 'false');
+    this.shadowBtn.classList.toggle('on', on);
   }
 
   setPlaying(p) {
@@ -211,6 +245,14 @@ export class UI {
         ctx.beginPath(); ctx.moveTo(x - 4, 0); ctx.lineTo(x + 4, 0); ctx.lineTo(x, 7); ctx.closePath(); ctx.fill();
       }
     }
+    // incidents of the racing rules: a cross at mid height (red: contact)
+    for (const e of this.model.incidents) {
+      const x = X(e.t);
+      ctx.strokeStyle = e.contact ? '#ff1f3d' : '#ffb020';
+      ctx.lineWidth = 2;
+      ctx.beginPath(); ctx.moveTo(x - 3, H / 2 - 3); ctx.lineTo(x + 3, H / 2 + 3); ctx.moveTo(x + 3, H / 2 - 3);
+      ctx.lineTo(x - 3, H / 2 + 3); ctx.stroke();
+    }
     // the sailor's decisions (layline play): a diamond above the bottom edge, gold if she chose, grey if
     // the prompt timed out
     for (const d of this.model.decisions || []) {
@@ -246,8 +288,9 @@ export class UI {
     }
   }
 
-  /** The fleet list (a few times a second, and at once after a seek). */
-  updateList(samples, selected) {
+  /** The fleet list (a few times a second, and at once after a seek); `meet`: the interaction layer's state. */
+  updateList(samples, selected, meet = null, t = NaN) {
+    const boats = this.model.boats;
     samples.forEach((s, i) => {
       const r = this.rows[i];
       const vals = {
@@ -255,6 +298,10 @@ export class UI {
         bsp: fmt(s.bsp, 2), vmg: fmt(s.vmg, 2), heel: fmtSide(s.heel), twa: fmtSide(s.twa), awa: fmtSide(s.awa),
         rudder: fmt(s.rudder, 0), dtm: fmtDist(s.dtm),
       };
+      if (this.model.hasAir) {
+        const by = boats[Math.round(s.disturber)];
+        vals.air = !Number.isFinite(s.dtws) ? '–' : by ? `${fmt(s.dtws, 2)} kn ${fmt(s.dtwd, 1)}° ${by.name}` : 'clear';
+      }
       for (const [k, v] of Object.entries(vals)) {
         if (r.last[k] !== v) { r.cells[k].textContent = v; r.last[k] = v; }
       }
@@ -262,6 +309,14 @@ export class UI {
       if (r.row.style.order !== order) r.row.style.order = order;
       r.row.classList.toggle('selected', i === selected);
       r.row.classList.toggle('sailor', i === this.sailor);
+      if (meet) {
+        r.row.classList.toggle('dirty', meet.drawn[i].dirty);
+        r.row.classList.toggle('penalty', meet.penaltyLabels.some((lab, k) => lab.visible && this.model.penalties[k].boat.index === i));
+      }
     });
+    for (const r of this.incidentRows) {
+      const past = t >= r.t;
+      if (past !== r.past) { r.row.classList.toggle('past', past); r.past = past; }
+    }
   }
 }

@@ -5,6 +5,7 @@ import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { buildModel, sampleBoat, sampleWind } from './model.js';
 import { RaceScene } from './scene.js';
+import { InteractionLayer } from './interaction.js';
 import { UI } from './ui.js';
 import { startLive, decisionLog } from './live.js';
 import { enuToThree, orientationQuaternion, attitudeFromQuaternion } from './orientation.js';
@@ -62,6 +63,7 @@ function start() {
     onFollow: (i) => { state.follow = i; ui.follow.value = String(i); setView('follow'); },
     onTrail: (s) => { race.trailSeconds = s; redraw(true); },
     onBoatScale: (s) => { race.setBoatScale(s); redraw(true); },
+    onShadows: () => setShadows(!meet.showShadows),
   };
   const ui = new UI(model, handlers);
 
@@ -109,6 +111,13 @@ function start() {
 
   const boatScale = chooseBoatScale(model);
   const race = new RaceScene(model, boatScale);
+  const meet = new InteractionLayer(model, race);
+  function setShadows(on) {
+    meet.setShadows(on);
+    ui.setShadows(meet.showShadows);
+    redraw(true);
+    return meet.showShadows;
+  }
   ui.size.value = String(boatScale);
   ui.speed.value = String(state.speed);
 
@@ -168,6 +177,7 @@ function start() {
   function update(t) {
     const wind = race.update(t);
     model.boats.forEach((b, i) => sampleBoat(b, t, samples[i]));
+    meet.update(t, samples);
     if (state.view === 'follow' && state.follow >= 0 && state.followAt) {
       const p = boatPoint(state.follow);
       const d = p.clone().sub(state.followAt);
@@ -188,7 +198,7 @@ function start() {
     ui.updateClock(state.t, wind);
     const now = performance.now();
     if (forceList || now - state.lastList > 400) {
-      ui.updateList(samples, race.selected);
+      ui.updateList(samples, race.selected, meet, state.t);
       state.lastList = now;
     }
     render();
@@ -202,9 +212,10 @@ function start() {
     return state.t;
   }
 
-  /** Jump to the next (dir > 0) or previous event: of the followed boat in the follow view. */
+  /** Jump to the next (dir > 0) or previous event or incident: of the followed boat in the follow view. */
   function stepEvent(dir) {
-    const evs = model.events.filter((e) => state.view !== 'follow' || e.boat.index === state.follow);
+    const evs = [...model.events, ...model.incidents].sort((a, b) => a.t - b.t)
+      .filter((e) => state.view !== 'follow' || e.boat.index === state.follow);
     let target = null;
     if (dir > 0) target = evs.find((e) => e.t > state.t + 1e-6);
     else for (const e of evs) if (e.t < state.t - 0.5) target = e;
@@ -261,6 +272,8 @@ function start() {
     if (ev.code === 'Space' && tag !== 'INPUT' && tag !== 'SELECT' && tag !== 'BUTTON') {
       ev.preventDefault();
       if (state.playing) pause(); else play();
+    } else if (ev.key === 'z' && model.hasAir && tag !== 'INPUT' && !ev.ctrlKey && !ev.metaKey && !ev.altKey) {
+      setShadows(!meet.showShadows);
     }
   });
 
@@ -282,6 +295,12 @@ function start() {
     /** The laylines as drawn (marks with "laylines" and a tack or gybe angle in meta). */
     get laylines() { return race.drawnLaylines(); },
     stepEvent,
+    /** Boats that interact: the shadow zones' toggle and what the interaction layer draws. */
+    interaction: {
+      get available() { return { air: model.hasAir, rules: model.hasRules }; },
+      setShadows,
+      get drawn() { return meet.state(); },
+    },
     /** Boat i's numbers at the page's time (the fleet list's: bsp, twa, awa, ...), from the data. */
     sample: (i) => sampleBoat(model.boats[i], state.t, {}),
     /** Each boat as drawn: read back from the three.js instance transforms, course frame. */
@@ -295,7 +314,7 @@ function start() {
     orientationQuaternion,
     attitudeFromQuaternion,
     sampleWind: (t) => sampleWind(model.wind, t),
-    internals: { race, renderer, camera, controls, ui },
+    internals: { race, meet, renderer, camera, controls, ui },
     stats: {
       get frames() { return state.frames; },
       get pixelRatio() { return quality.ratio; },

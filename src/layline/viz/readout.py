@@ -45,7 +45,7 @@ from layline.errors import ConfigError, LaylineError, field_error
 
 __all__ = [
     "SHOWN_EVENTS", "CourseFeatures", "FleetProgress", "Line", "Mark", "boat_colors", "boat_indices",
-    "boat_lengths", "boat_names", "clock_text", "course_features", "default_colors", "degrees",
+    "boat_lengths", "boat_names", "boat_yachts", "clock_text", "course_features", "default_colors", "degrees",
     "fleet_progress", "interpolate_wind", "layline_bearings_deg", "manoeuvre_angles", "race_end_time",
     "race_events", "select_run", "wind_at", "wind_series", "wrap180_deg",
 ]
@@ -117,9 +117,10 @@ def race_end_time(d: xr.Dataset) -> float:
     return float(t[np.flatnonzero(alive)[-1]]) if alive.any() else float(t[-1])
 
 
-def boat_lengths(ds: xr.Dataset, names: Sequence[str]) -> list[float | None]:
-    """Each boat's length overall [m]: its yacht as named in the scenario text the dataset keeps (or a
-    built-in yacht of the dataset's yacht name); None where the yacht cannot be read."""
+def boat_yachts(ds: xr.Dataset, names: Sequence[str]) -> list:
+    """Each boat's yacht (:class:`layline.yacht.params.Yacht`): as named in the scenario text the dataset
+    keeps (or a built-in yacht of the dataset's yacht name); None where the yacht cannot be read. Boats of
+    one yacht share one object."""
     import tomllib
 
     from layline.yacht.params import builtin_names, load_yacht
@@ -132,19 +133,24 @@ def boat_lengths(ds: xr.Dataset, names: Sequence[str]) -> list[float | None]:
         given = {}
     shown = [str(v) for v in ds["yacht"].values] if "yacht" in ds else [""] * len(names)
     builtin = {n.lower(): n for n in builtin_names()}
-    cache: dict[str, float | None] = {}
-    out: list[float | None] = []
+    cache: dict = {}
+    out = []
     for name, yname in zip(names, shown, strict=True):
         key = given.get(name) or builtin.get(yname.lower(), "")
         if key not in cache:
             try:
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore")
-                    cache[key] = float(load_yacht(key).hull.loa) if key else None
+                    cache[key] = load_yacht(key) if key else None
             except (LaylineError, OSError, AttributeError, ValueError):
                 cache[key] = None
         out.append(cache[key])
     return out
+
+
+def boat_lengths(ds: xr.Dataset, names: Sequence[str]) -> list[float | None]:
+    """Each boat's length overall [m] from its yacht (:func:`boat_yachts`); None where it cannot be read."""
+    return [float(y.hull.loa) if y is not None else None for y in boat_yachts(ds, names)]
 
 
 # --- colours, angles and the clock ----------------------------------------------------------------

@@ -45,12 +45,17 @@ in an optional array means "no value at this sample" (shown as "–")::
                   "rank": [...],                  # position in the fleet (1 = leading)
                   "sail_set": [...],              # optional: set carried (0 main + jib, k kite k)
                   "sails": ["jib", "asymmetric"], # optional: each set's kind (viz.sails.SAIL_KINDS)
-                  "reef": [...], "flat": [...]}], # optional: reef, flattening (1 = full sail, power)
+                  "reef": [...], "flat": [...],   # optional: reef, flattening (1 = full sail, power)
+                  "tws_kn": [...], "dtws_kn": [...], "dtwd_deg": [...], "disturber": [...],
+                  "shadow_m": [...], "mast_m": 19.4}],  # optional (wind shadow): viz.replay_interaction
       "events": [{"t": 312.5, "boat": "A", "kind": "tack"}],  # kind: "tack" | "gybe" |
                                                   # "rounding" | "start" | "finish" | other;
                                                   # optional "mark": name of the mark
       "decisions": [{"t": 200.0, "boat": "A", "kind": "header", "chosen": "tack", "by": "sailor",
-                     "label": "Tack now"}]        # optional: the decisions of `layline play`
+                     "label": "Tack now"}],       # optional: the decisions of `layline play`
+      "incidents": [{"t": 97.5, "boat": "B2", "other": "B0", "rule": "12", "contact": false, "x": 1.0,
+                     "y": 250.0}],                # optional (rules): at the boat at fault's position
+      "penalties": [{"boat": "B2", "t0": 136.0, "t1": 170.0, "deg": 720, "done": true}]   # optional (rules)
     }
 
 Every array of a boat has the length of its ``t``. The page interpolates linearly between
@@ -81,6 +86,7 @@ from layline import __version__
 from layline.errors import LaylineError, field_error
 from layline.files import write_text
 from layline.units import KNOT
+from layline.viz import replay_interaction as meet
 from layline.viz.readout import (
     boat_colors,
     boat_lengths,
@@ -105,11 +111,11 @@ BUILD_COMMAND = "`make install` (or `npm --prefix web ci && npm --prefix web run
 DECIMALS = {
     "t": 2, "x": 1, "y": 1, "heading_deg": 1, "heel_deg": 1, "rudder_deg": 1, "sheet_deg": 1, "bsp_kn": 2,
     "vmg_kn": 2, "twa_deg": 1, "awa_deg": 1, "dtm_m": 0, "rank": 0, "twd_deg": 1, "tws_kn": 2, "sail_set": 0,
-    "reef": 2, "flat": 2,
+    "reef": 2, "flat": 2, **meet.AIR_DECIMALS,
 }
 REQUIRED_BOAT_FIELDS = ("t", "x", "y", "heading_deg", "heel_deg")
 OPTIONAL_BOAT_FIELDS = ("rudder_deg", "sheet_deg", "bsp_kn", "vmg_kn", "twa_deg", "awa_deg", "dtm_m", "rank",
-                        "sail_set", "reef", "flat")
+                        "sail_set", "reef", "flat", *meet.AIR_FIELDS)
 MARK_SIDES = ("port", "starboard")
 LAYLINE_KINDS = ("upwind", "downwind")
 LINE_KINDS = ("start", "finish", "gate", "line")
@@ -138,9 +144,7 @@ def _per_boat(value, n_boat: int, n_time: int, field: str):
     if a.ndim == 1 and n_boat == 1:
         a = a[None, :]
     if a.shape != (n_boat, n_time):
-        raise field_error(
-            f"{field}.shape", a.shape, f"(n_boat, n_time) = ({n_boat}, {n_time})", "replay data"
-        )
+        raise field_error(f"{field}.shape", a.shape, f"(n_boat, n_time) = ({n_boat}, {n_time})", "replay data")
     return a
 
 
@@ -198,6 +202,9 @@ def replay_data_from_arrays(
     events: Sequence[Mapping] = (),
     meta: Mapping | None = None,
     max_rate_hz: float | None = 2.0,
+    air: Mapping | None = None,
+    incidents: Sequence[Mapping] | None = None,
+    penalties: Sequence[Mapping] | None = None,
 ) -> dict:
     """The replay data (the schema in this module's docstring) from arrays of a race.
 
@@ -208,7 +215,10 @@ def replay_data_from_arrays(
     ``wind_t`` (default ``t``) or single numbers. Samples are thinned to at most ``max_rate_hz``
     (None keeps all), keeping each boat's first and last finite sample, and rounded (see
     ``DECIMALS``). Marks, lines and events are mappings with the schema's keys (other keys are
-    ignored). Raises :class:`~layline.errors.ConfigError` naming a bad field.
+    ignored). Boats that interact (:mod:`layline.viz.replay_interaction`): ``air`` maps the
+    disturbed-air fields (``AIR_FIELDS``) to boat arrays; ``incidents`` and ``penalties`` are the
+    schema's lists (absent from the data when None). Raises :class:`~layline.errors.ConfigError`
+    naming a bad field.
     """
     t = np.asarray(t, dtype=float)
     if t.ndim != 1 or len(t) < 1:
@@ -217,10 +227,8 @@ def replay_data_from_arrays(
     n_boat = 1 if hx.ndim == 1 else hx.shape[0]
     n_time = len(t)
     names = [f"boat {i + 1}" for i in range(n_boat)] if names is None else [str(n) for n in names]
-    if len(names) != n_boat:
-        raise field_error("names", names, f"{n_boat} names, one per boat", "replay data")
-    if len(set(names)) != len(names):
-        raise field_error("names", names, "distinct boat names", "replay data")
+    if len(names) != n_boat or len(set(names)) != len(names):
+        raise field_error("names", names, f"{n_boat} distinct names, one per boat", "replay data")
     colors = default_colors(n_boat) if colors is None else [str(c) for c in colors]
     if len(colors) != n_boat:
         raise field_error("colors", colors, f"{n_boat} colours, one per boat", "replay data")
@@ -233,11 +241,13 @@ def replay_data_from_arrays(
     }
     given = dict(rudder_deg=rudder_deg, sheet_deg=sheet_deg, bsp_kn=bsp_kn, vmg_kn=vmg_kn, twa_deg=twa_deg,
                  awa_deg=awa_deg, dtm_m=dtm_m, rank=rank, sail_set=sail_set, reef=reef, flat=flat)
+    for k, v in (air or {}).items():
+        if k not in meet.AIR_FIELDS:
+            raise field_error("air", k, f"one of {meet.AIR_FIELDS}", "replay data")
+        given[k] = v
     optional = {k: _per_boat(v, n_boat, n_time, k) for k, v in given.items() if v is not None}
     if not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0):
-        raise field_error(
-            "t", "not strictly increasing finite times", "strictly increasing seconds", "replay data"
-        )
+        raise field_error("t", "not strictly increasing finite times", "strictly increasing seconds", "replay data")
 
     _check_rate("max_rate_hz", max_rate_hz)
     finite = np.logical_and.reduce([np.isfinite(a) for a in required.values()])
@@ -248,9 +258,7 @@ def replay_data_from_arrays(
         idx = keep_idx[finite[i, keep_idx]]
         where = f"boat {name!r}"
         if len(idx) == 0:
-            raise field_error(
-                "x", "no finite samples", "at least one sample with finite x, y, heading, heel", where
-            )
+            raise field_error("x", "no finite samples", "at least one sample with finite x, y, heading, heel", where)
         b: dict = {"name": name, "color": colors[i], "t": _rounded(t[idx], DECIMALS["t"], "t", where, True)}
         for k, a in required.items():
             vals = a[i, idx]
@@ -281,24 +289,11 @@ def replay_data_from_arrays(
     data = {
         "meta": m,
         "course": {
-            "marks": [
-                {
-                    "name": str(mk["name"]),
-                    "x": float(mk["x"]),
-                    "y": float(mk["y"]),
-                    "side": mk.get("side", "port"),
-                }
-                | ({"laylines": mk["laylines"]} if mk.get("laylines") else {})
-                for mk in marks
-            ],
-            "lines": [
-                {
-                    "name": str(ln.get("name", ln.get("kind", "line"))),
-                    "kind": ln.get("kind", "line"),
-                    **{k: float(ln[k]) for k in ("x1", "y1", "x2", "y2")},
-                }
-                for ln in lines
-            ],
+            "marks": [{"name": str(mk["name"]), "x": float(mk["x"]), "y": float(mk["y"]),
+                       "side": mk.get("side", "port")} | ({"laylines": mk["laylines"]} if mk.get("laylines") else {})
+                      for mk in marks],
+            "lines": [{"name": str(ln.get("name", ln.get("kind", "line"))), "kind": ln.get("kind", "line"),
+                       **{k: float(ln[k]) for k in ("x1", "y1", "x2", "y2")}} for ln in lines],
         },
         "wind": wind,
         "boats": boats,
@@ -308,6 +303,9 @@ def replay_data_from_arrays(
             for e in events
         ],
     }
+    for key, items in (("incidents", incidents), ("penalties", penalties)):
+        if items is not None:
+            data[key] = [dict(e) for e in items]
     validate_replay_data(data)
     return data
 
@@ -319,18 +317,14 @@ def _finite_list(values, field: str, where: str, allow_null: bool) -> int:
         if v is None and allow_null:
             continue
         if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
-            raise field_error(
-                f"{field}[{k}]", v, "a finite number" + (" or null" if allow_null else ""), where
-            )
+            raise field_error(f"{field}[{k}]", v, "a finite number" + (" or null" if allow_null else ""), where)
     return len(values)
 
 
 def validate_replay_data(data: Mapping) -> None:
     """Check replay data against the schema; raise ConfigError naming the first bad field."""
     if not isinstance(data, Mapping):
-        raise field_error(
-            "replay data", type(data).__name__, "a mapping with meta, course, wind, boats, events"
-        )
+        raise field_error("replay data", type(data).__name__, "a mapping with meta, course, wind, boats, events")
     for key in ("meta", "course", "wind", "boats", "events"):
         if key not in data:
             raise field_error(key, None, "present (schema: meta, course, wind, boats, events)", "replay data")
@@ -373,18 +367,12 @@ def validate_replay_data(data: Mapping) -> None:
     wind = data["wind"]
     nw = _finite_list(wind.get("t", []), "t", "wind", False)
     if _finite_list(wind.get("twd_deg", []), "twd_deg", "wind", False) != nw:
-        raise field_error(
-            "twd_deg", f"{len(wind.get('twd_deg', []))} values", f"{nw} values, one per wind.t", "wind"
-        )
+        raise field_error("twd_deg", f"{len(wind.get('twd_deg', []))} values", f"{nw} values, one per wind.t", "wind")
     if _finite_list(wind.get("tws_kn", []), "tws_kn", "wind", True) != nw:
-        raise field_error(
-            "tws_kn", f"{len(wind.get('tws_kn', []))} values", f"{nw} values, one per wind.t", "wind"
-        )
+        raise field_error("tws_kn", f"{len(wind.get('tws_kn', []))} values", f"{nw} values, one per wind.t", "wind")
     boats = data["boats"]
     if not isinstance(boats, list) or not boats:
-        raise field_error(
-            "boats", boats if not isinstance(boats, list) else "[]", "a non-empty list", "replay data"
-        )
+        raise field_error("boats", boats if not isinstance(boats, list) else "[]", "a non-empty list", "replay data")
     names = set()
     for i, b in enumerate(boats):
         where = f"boats[{i}]"
@@ -417,6 +405,7 @@ def validate_replay_data(data: Mapping) -> None:
         _finite_list([e.get("t")], "t", where, False)
         if not isinstance(e.get("kind"), str):
             raise field_error("kind", e.get("kind"), "a decision kind such as 'header'", where)
+    meet.validate_encounters(data, names)
     for i, e in enumerate(data["events"]):
         where = f"events[{i}]"
         if e.get("boat") not in names:
@@ -489,6 +478,9 @@ def replay_data_from_dataset(ds: xr.Dataset, run: int = 0, rate_hz: float | None
     loa = boat_lengths(ds, names)
     if loa and loa[0]:
         meta["hull_length_m"] = round(loa[0], 2)
+    air = meet.air_arrays(d, masts := meet.mast_heights(ds, names, loa)) if "dtws" in d else None
+    ends = [float(t[np.flatnonzero(np.isfinite(row))[-1]]) if np.isfinite(row).any() else float(t[-1])
+            for row in d["x"].values]
 
     data = replay_data_from_arrays(
         t, d["x"].values, d["y"].values, np.degrees(d["heading"].values), np.degrees(d["heel"].values),
@@ -513,11 +505,16 @@ def replay_data_from_dataset(ds: xr.Dataset, run: int = 0, rate_hz: float | None
         events=race_events(ds, run),
         meta=meta,
         max_rate_hz=rate_hz,
+        air=air,
+        incidents=meet.incidents(ds, run, names),
+        penalties=meet.penalty_turns(ds, run, names, ends) if "incident_time" in ds else None,
     )
     kinds = sail_kinds(ds, names)  # viz.sails
-    for b, length, k in zip(data["boats"], loa, kinds, strict=True):
+    for i, (b, length, k) in enumerate(zip(data["boats"], loa, kinds, strict=True)):
         if length:
             b["loa_m"] = round(length, 2)
+        if air is not None:
+            b["mast_m"] = round(masts[i], 2)
         if k:
             b["sails"] = k
     return data
