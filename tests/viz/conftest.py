@@ -47,3 +47,39 @@ def single_beat_ds():
     sc = scenario.scenario_from_dict(tomllib.loads(SINGLE_BEAT), where="single beat", text=SINGLE_BEAT)
     built = scenario.build(sc)
     return results.to_dataset(built.run(), built)
+
+
+# boats that meet (issues 16, 17): eight YD-41s on a short windward-leeward, wind shadow and the racing rules
+# on; in 6 minutes they log incidents (contact with the start mark among them) and take penalty turns
+MEETING = """
+name = "meeting"
+[simulation]
+dt_s = 0.05
+duration_s = 360.0
+record_interval_s = 0.5
+seed = 5
+[wind]
+tws_ms = 5.0
+twd_deg = 0.0
+[course]
+kind = "windward_leeward"
+leg_nm = 0.3
+laps = 1
+start_line_nm = 0.12
+rounding = "port"
+[interaction]
+wind_shadow = true
+rules = true
+""" + "".join(
+    f'[[boats]]\nname = "B{i}"\nyacht = "yd41"\nstrategy = "{("tack_on_headers", "layline", "favour_left")[i % 3]}"\n'
+    f"start = {{ behind_line_m = {30.0 + 20.0 * (i % 2)} }}\n" for i in range(8))
+
+
+@pytest.fixture(scope="session")
+def meeting_ds():
+    """MEETING sailed once (~6 s after the kernel is compiled) as a results dataset."""
+    from layline import results, scenario
+
+    sc = scenario.scenario_from_dict(tomllib.loads(MEETING), where="meeting", text=MEETING)
+    built = scenario.build(sc)
+    return results.to_dataset(built.run(), built)

@@ -544,3 +544,75 @@ def test_replay_of_a_real_race_draws_the_dataset(browser, small_race, tmp_path):
         o.assert_clean()
     finally:
         o.close()
+
+
+CANVAS_RGB_JS = """([x, y]) => { const src = document.getElementById('view3d');
+    const c = document.createElement('canvas'); c.width = src.width; c.height = src.height;
+    const ctx = c.getContext('2d'); ctx.drawImage(src, 0, 0);
+    const r = src.getBoundingClientRect(); const k = src.width / r.width;
+    const d = ctx.getImageData(Math.round((x - r.left) * k), Math.round((y - r.top) * k), 1, 1).data;
+    return [d[0], d[1], d[2]]; }"""
+
+
+def test_shadow_zones_disturbed_air_and_incidents(browser, opened, meeting_ds, tmp_path):
+    # a page of boats that sailed alone has no shadow toggle and no incident list
+    assert opened.js("document.getElementById('shadow-toggle') === null && !document.getElementById('incidents')")
+    assert opened.js("replay.interaction.available") == {"air": False, "rules": False}
+    from layline.viz.replay import replay_data_from_dataset, write_html
+
+    data = replay_data_from_dataset(meeting_ds)
+    o = Opened(browser, write_html(data, tmp_path / "meeting.html"))
+    try:
+        assert o.js("replay.interaction.available") == {"air": True, "rules": True}
+        t = 100.0
+        o.js("t => replay.setTime(t)", t)
+        o.js("replay.setView('topdown')")
+        drawn = o.js("replay.interaction.drawn")
+        assert drawn["shadows"] is False and all(b["shadow"] is None for b in drawn["boats"])
+        # the zone of a boat: from the boat, downstream along its apparent wind (heading + AWA + 180), as long as
+        # the data's shadow_m; a point inside it changes colour on the screen when the zones are switched on
+        i = 0
+        s = o.js("i => replay.sample(i)", i)
+        mid = {"x": s["x"] - 0.5 * s["shadow"] * math.sin(math.radians(s["heading"] + s["awa"])),
+               "y": s["y"] - 0.5 * s["shadow"] * math.cos(math.radians(s["heading"] + s["awa"]))}
+        at = o.js("p => replay.project(p.x, p.y, 0)", mid)
+        before = o.js(CANVAS_RGB_JS, [at["x"], at["y"]])
+        o.page.click("#shadow-toggle")
+        drawn = o.js("replay.interaction.drawn")
+        assert drawn["shadows"] is True
+        z = drawn["boats"][i]["shadow"]
+        assert math.hypot(z["x"] - s["x"], z["y"] - s["y"]) < 0.5
+        assert _angle_diff(z["bearing_deg"], (s["heading"] + s["awa"] + 180.0) % 360.0) < 0.5
+        assert z["length_m"] == pytest.approx(s["shadow"], rel=1e-3)
+        assert z["half_width_m"] == pytest.approx(2.0 * data["boats"][i]["mast_m"], rel=1e-3)
+        after = o.js(CANVAS_RGB_JS, [at["x"], at["y"]])
+        assert sum(abs(a - b) for a, b in zip(after, before, strict=True)) > 10, (before, after)
+        o.page.keyboard.press("z")
+        assert o.js("replay.interaction.drawn.shadows") is False
+        # disturbed air: a ring (and a tinted row) exactly where |dTWD| > 0.5 deg or dTWS < -2 % of the TWS
+        rows = o.js("[...document.querySelectorAll('.boat-row')].map(r => r.classList.contains('dirty'))")
+        for k, b in enumerate(drawn["boats"]):
+            s = o.js("i => replay.sample(i)", k)
+            dirty = abs(s["dtwd"]) > 0.5 or s["dtws"] < -0.02 * s["tws"]
+            assert b["dirty"] == dirty == rows[k], (b["name"], s["dtwd"], s["dtws"])
+        assert any(b["dirty"] for b in drawn["boats"])
+        # incidents: a marker at the boat at fault for each one so far, contact told apart, listed with rule and boat
+        inc = data["incidents"]
+        shown = o.js("replay.interaction.drawn.incidents")
+        assert len(shown) == sum(e["t"] <= t for e in inc) > 0
+        for e, d in zip(inc, shown, strict=False):
+            assert (d["boat"], d["other"], d["rule"], d["contact"]) == (e["boat"], e["other"], e["rule"], e["contact"])
+            assert math.hypot(d["x"] - e["x"], d["y"] - e["y"]) < 0.5
+        texts = o.js("[...document.querySelectorAll('#incident-list .incident')].map(r => [r.textContent, "
+                     "r.classList.contains('contact')])")
+        assert len(texts) == len(inc)
+        for (text, contact), e in zip(texts, inc, strict=True):
+            assert f"rule {e['rule']}" in text and e["other"] in text and contact == e["contact"]
+        # penalty turns: labelled on the boat from penalty to its end
+        p = next(p for p in data["penalties"] if p["t1"] - p["t0"] > 2.0)
+        o.js("t => replay.setTime(t)", 0.5 * (p["t0"] + p["t1"]))
+        assert {"boat": p["boat"], "deg": p["deg"], "t0": p["t0"], "t1": p["t1"]} in o.js(
+            "replay.interaction.drawn.penalties")
+        o.assert_clean()
+    finally:
+        o.close()
