@@ -56,6 +56,7 @@ from layline.units import DEG, sign, wrap_pi
 AVOID_AFTER_S = 3.0  # a crew steering round a boat holds that course this long past the closest approach [s]
 # keeping clear (NS_AVOID): not, steering round the other boat, or her crew chose to hold on (a Python policy)
 AVOID_NONE, AVOID_STEER, AVOID_HOLD = 0.0, 1.0, 2.0
+PEN_BREAK_S = 8.0  # a boat taking her penalty breaks off her turns for a boat she must keep clear of this near [s]
 DUCK_EASY = 15.0 * DEG  # keep_clear = "auto": a duck up to this is cheaper than a tack
 
 
@@ -120,22 +121,28 @@ def rules_step(ns, np_, obs, kind, can_tack, manoeuvring, ev):
     t = obs[O_T]
     hdg = obs[O_HEADING]
     # penalty turns (rule 44.2): once well clear of other boats, turns in one direction until done. A boat
-    # met by another she must keep clear of in the middle of her turns breaks them off to keep clear (the
-    # turns are owed still, and made again from the start once she is clear): circling on among other
+    # that another she must keep clear of comes within PEN_BREAK_S of in the middle of her turns breaks
+    # them off to keep clear (NS_PEN_DIR = +-2: paused, the direction kept) and goes on with them, the
+    # same way round and counting what she had turned, once she is clear again: circling on among other
     # boats, two boats each taking turns next to the other gave each other penalties without end
-    if ns[NS_PEN_DIR] != 0.0 and obs[O_GW_OTHER] >= 0.0 and obs[O_GW_T] <= np_[P_LOOK]:
-        ns[NS_PEN_DIR] = 0.0
+    turning = abs(ns[NS_PEN_DIR]) == 1.0
+    if turning and obs[O_GW_OTHER] >= 0.0 and obs[O_GW_T] <= PEN_BREAK_S:
+        ns[NS_PEN_DIR] *= 2.0
+        turning = False
         ns[NS_MODE] = ns[NS_AVOID_MODE]
         ns[NS_TARGET] = ns[NS_AVOID_TARGET] if ns[NS_MODE] == FIXED_HEADING else sign(obs[O_TWA]) * abs(
             ns[NS_AVOID_TARGET])
-    if ns[NS_PENALTY] > 0.0 and (ns[NS_PEN_DIR] != 0.0 or (not manoeuvring and obs[O_NEAREST] > 2.0 * np_[P_LOA]
-                                                          and obs[O_GW_OTHER] < 0.0)):
-        if ns[NS_PEN_DIR] == 0.0:
+    if ns[NS_PENALTY] > 0.0 and (turning or (not manoeuvring and obs[O_NEAREST] > 2.0 * np_[P_LOA]
+                                             and obs[O_GW_OTHER] < 0.0)):
+        if not turning:
             if ns[NS_AVOID] == AVOID_STEER:
                 _stop_steering_clear(ns)
-            ns[NS_PEN_DIR] = sign(obs[O_TWA])  # head up first: a tack, then a gybe, the same way round
+            if ns[NS_PEN_DIR] == 0.0:
+                ns[NS_PEN_DIR] = sign(obs[O_TWA])  # head up first: a tack, then a gybe, the same way round
+                ns[NS_PEN_TURNED] = 0.0
+            else:
+                ns[NS_PEN_DIR] *= 0.5  # the turns broken off, resumed
             ns[NS_PEN_HDG] = hdg
-            ns[NS_PEN_TURNED] = 0.0
             ns[NS_AVOID_MODE] = ns[NS_MODE]
             ns[NS_AVOID_TARGET] = ns[NS_TARGET]
             ev[0] = EV_PENALTY
