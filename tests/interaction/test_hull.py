@@ -141,9 +141,14 @@ def test_distance_is_the_least_distance_between_boundary_points(ba, bb):
 
     qa, qb = dense(pa), dense(pb)
     brute = np.sqrt(((qa[:, None, :] - qb[None, :, :]) ** 2).sum(-1)).min()
+
+    def spacing(p):  # the longest gap between two samples of an outline
+        return max(float(np.hypot(*(p[(i + 1) % len(p)] - p[i]))) for i in range(len(p))) / 40
+
     if d > 0:
         assert d <= brute + 1e-9  # never more than any pair of boundary points
-        assert brute <= d + 0.05 * 24.0 / 40 + 1e-9  # and the sampled boundary gets within its spacing
+        # and the samples get within their spacing: each closest point is within half a gap of a sample
+        assert brute <= d + 0.5 * (spacing(pa) + spacing(pb)) + 1e-9
 
 
 @given(boats, boats, st.floats(-math.pi, math.pi), st.floats(-500, 500), st.floats(-500, 500))

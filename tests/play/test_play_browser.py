@@ -173,3 +173,35 @@ def test_the_replay_draws_what_each_boat_carries_and_marks_the_decisions(browser
     assert "header → Tack now (you)" in log and "layline → Hold your course (no answer: held)" in log
     assert [d["kind"] for d in page.evaluate("() => replay.decisions")] == ["header", "layline"]
     page.close()
+
+
+def _sail_to(page, t_end, timeout_s=120.0):
+    """Let the race run to t_end, holding every prompt on the way."""
+    t0 = time.monotonic()
+    while page.evaluate("() => replay.getTime()") < t_end:
+        if time.monotonic() - t0 > timeout_s:
+            raise AssertionError(f"timed out sailing to {t_end} s")
+        if page.evaluate("() => !!replay.live.prompt"):
+            page.keyboard.press("H")
+        page.wait_for_timeout(200)
+
+
+def test_steer_to_a_typed_twa_and_a_bad_value_is_named(browser, server):
+    """Issue 18 item 2: steer to a target TWA / heading / AWA typed in the page."""
+    url, _ = server
+    page = browser.new_page(viewport={"width": 1280, "height": 720})
+    page.goto(url)
+    _wait(page, "() => window.replay && replay.ready && replay.live && replay.live.connected", 60, "the live page")
+    me = page.evaluate("() => replay.sailor")
+    _sail_to(page, 40.0)
+    page.select_option("#steer-kind", "twa")
+    page.fill("#steer-deg", "500")
+    page.click("#steer-go")
+    assert "expected 0-180 degrees" in page.evaluate("() => replay.live.errors.join(' ')")
+    page.fill("#steer-deg", "80")
+    page.click("#steer-go")
+    t1 = page.evaluate("() => replay.getTime()")
+    _wait(page, "() => replay.live.decisions.some(d => d.kind === 'command')", 30, "the order in the log")
+    _sail_to(page, t1 + 40.0)
+    twa = abs(page.evaluate(f"() => replay.sample({me}).twa"))
+    assert abs(twa - 80.0) < 8.0, twa  # she sails the typed TWA, on the tack she was on

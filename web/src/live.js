@@ -18,6 +18,8 @@ const STYLE = `
 #prompt .bar { height: 5px; background: rgba(255,255,255,.15); border-radius: 3px; margin-top: 8px; overflow: hidden; }
 #prompt .bar div { height: 100%; background: #ffd23f; width: 100%; }
 #keys { left: 10px; top: 150px; font-size: 12px; line-height: 1.6; max-width: 230px; }
+#steer { margin-top: 6px; display: flex; gap: 4px; }
+#steer input { width: 56px; }
 #keys kbd { display: inline-block; min-width: 16px; text-align: center; background: #eaf2fa; color: #0b1f33; border-radius: 3px; padding: 0 4px; font: 600 11px ui-monospace, monospace; margin-right: 4px; }
 #decision-log { left: 10px; bottom: 152px; max-height: 190px; overflow-y: auto; font-size: 12px; min-width: 230px; }
 #decision-log h4 { margin: 0 0 4px; font-size: 12px; opacity: .8; }
@@ -81,6 +83,26 @@ export function startLive(ctx) {
     + '<kbd>T</kbd>tack <kbd>G</kbd>gybe<br><kbd>←</kbd>bear away <kbd>→</kbd>head up (5°)<br>'
     + '<kbd>A</kbd>back to the crew<br><kbd>Space</kbd>pause <kbd>1</kbd>–<kbd>5</kbd>speed 1–16×<br>'
     + '<span id="keys-prompt"></span>';
+  // steer to a typed target: the TWA or AWA on the tack she is on (degrees off the wind), or a heading
+  const steer = el('form', { id: 'steer', novalidate: '' }, keys);  // checked here, with a message
+  const steerKind = el('select', { id: 'steer-kind', title: 'what to steer by' }, steer);
+  for (const [v, label] of [['twa', 'TWA'], ['awa', 'AWA'], ['heading', 'heading']]) {
+    el('option', { value: v }, steerKind, label);
+  }
+  const steerDeg = el('input', { id: 'steer-deg', type: 'number', min: '0', max: '360', step: '1',
+    placeholder: 'deg', title: 'TWA/AWA 0-180 off the wind on this tack, or a compass heading 0-360' }, steer);
+  el('button', { id: 'steer-go', type: 'submit' }, steer, 'steer');
+  steer.addEventListener('submit', (ev) => {
+    ev.preventDefault();
+    const deg = Number(steerDeg.value);
+    const top = steerKind.value === 'heading' ? 360 : 180;
+    if (steerDeg.value === '' || !Number.isFinite(deg) || deg < 0 || deg > top) {
+      showError(`steer ${steerKind.value}: ${steerDeg.value || '(empty)'}: expected 0-${top} degrees`);
+      return;
+    }
+    send({ type: 'command', order: steerKind.value, deg });
+    steerDeg.blur();
+  });
   const log = decisionLog(model, live.boat);
   const box = el('div', { id: 'prompt', class: 'panel', role: 'dialog' }, document.body);
 
