@@ -71,33 +71,19 @@ def place(poly, x, y, psi, out):
 @njit(cache=True, error_model="numpy")
 def _axis_gap(pa, pb, nx, ny):
     """Gap between the projections of ``pa`` and ``pb`` on the unit axis (nx, ny): > 0 when apart."""
-    amin = math.inf
-    amax = -math.inf
-    for i in range(pa.shape[0]):
-        d = pa[i, 0] * nx + pa[i, 1] * ny
-        amin = min(amin, d)
-        amax = max(amax, d)
-    bmin = math.inf
-    bmax = -math.inf
-    for i in range(pb.shape[0]):
-        d = pb[i, 0] * nx + pb[i, 1] * ny
-        bmin = min(bmin, d)
-        bmax = max(bmax, d)
+    amin, amax = extent(pa, nx, ny)
+    bmin, bmax = extent(pb, nx, ny)
     return max(bmin - amax, amin - bmax)
 
 
 @njit(cache=True, error_model="numpy")
 def _edges_gap(pe, pa, pb, best):
     """The largest projected gap of ``pa`` and ``pb`` over the edge normals of ``pe`` (and ``best``)."""
-    n = pe.shape[0]
-    for i in range(n):
-        j = (i + 1) % n
-        ex = pe[j, 0] - pe[i, 0]
-        ey = pe[j, 1] - pe[i, 1]
-        norm = math.sqrt(ex * ex + ey * ey)
-        if norm == 0.0:
+    for i in range(pe.shape[0]):
+        nx, ny, ok = sat_axis(pe, pe, i, 1.0, 0.0)
+        if not ok:
             continue
-        g = _axis_gap(pa, pb, -ey / norm, ex / norm)
+        g = _axis_gap(pa, pb, nx, ny)
         if g > best:
             best = g
     return best
@@ -112,13 +98,9 @@ def separation(pa, pb):
 @njit(cache=True, error_model="numpy")
 def _separated_by_edges(pe, pa, pb):
     """True as soon as one edge normal of ``pe`` separates ``pa`` and ``pb``."""
-    n = pe.shape[0]
-    for i in range(n):
-        j = (i + 1) % n
-        ex = pe[j, 0] - pe[i, 0]
-        ey = pe[j, 1] - pe[i, 1]
-        norm = math.sqrt(ex * ex + ey * ey)
-        if norm > 0.0 and _axis_gap(pa, pb, -ey / norm, ex / norm) > 0.0:
+    for i in range(pe.shape[0]):
+        nx, ny, ok = sat_axis(pe, pe, i, 1.0, 0.0)
+        if ok and _axis_gap(pa, pb, nx, ny) > 0.0:
             return True
     return False
 
@@ -223,6 +205,47 @@ def extent(p, ux, uy):
     return lo, hi
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def sat_axis(pa, pb, i, c, s):
+    """Candidate separating axis ``i`` of ``pa`` and ``pb`` turned by the angle whose (cos, sin) is (c, s): the
+    unit normal of pa's edge i (i < len(pa)) or of pb's edge i - len(pa), turned; ok False for an edge of no
+    length."""
+    na = pa.shape[0]
+    if i < na:
+        j = (i + 1) % na
+        ex = pa[j, 0] - pa[i, 0]
+        ey = pa[j, 1] - pa[i, 1]
+    else:
+        nb = pb.shape[0]
+        k = i - na
+        j = (k + 1) % nb
+        ex0 = pb[j, 0] - pb[k, 0]
+        ey0 = pb[j, 1] - pb[k, 1]
+        ex = ex0 * c + ey0 * s
+        ey = -ex0 * s + ey0 * c
+    norm = math.sqrt(ex * ex + ey * ey)
+    if norm == 0.0:
+        return 0.0, 0.0, False
+    return -ey / norm, ex / norm, True
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def turned_extent(p, ox, oy, c, s, dx, dy, ux, uy):
+    """(min, max) of the projections on (ux, uy) of the outline turned about (ox, oy) by the angle whose
+    (cos, sin) is (c, s) (clockwise) and moved by (dx, dy) [m]."""
+    lo = math.inf
+    hi = -math.inf
+    for q in range(p.shape[0]):
+        rx = p[q, 0] - ox
+        ry = p[q, 1] - oy
+        vx = ox + rx * c + ry * s + dx
+        vy = oy - rx * s + ry * c + dy
+        d = vx * ux + vy * uy
+        lo = min(lo, d)
+        hi = max(hi, d)
+    return lo, hi
+
+
 @njit(cache=True, error_model="numpy")
 def aftmost(p, psi):
     """Position of the outline's aftmost point along the heading psi (its projection on (sin psi, cos psi)) [m]."""
@@ -256,43 +279,13 @@ def moved_separation(pa, pb, ox, oy, turn, dx, dy):
     """
     c = math.cos(turn)
     s = math.sin(turn)
-    nb = pb.shape[0]
     best = -math.inf
-    # axes from pa's edges
-    na = pa.shape[0]
-    for i in range(na + nb):
-        if i < na:
-            j = (i + 1) % na
-            ex = pa[j, 0] - pa[i, 0]
-            ey = pa[j, 1] - pa[i, 1]
-        else:
-            k = i - na
-            j = (k + 1) % nb
-            ex0 = pb[j, 0] - pb[k, 0]
-            ey0 = pb[j, 1] - pb[k, 1]
-            ex = ex0 * c + ey0 * s
-            ey = -ex0 * s + ey0 * c
-        norm = math.sqrt(ex * ex + ey * ey)
-        if norm == 0.0:
+    for i in range(pa.shape[0] + pb.shape[0]):
+        nx, ny, ok = sat_axis(pa, pb, i, c, s)
+        if not ok:
             continue
-        nx = -ey / norm
-        ny = ex / norm
-        amin = math.inf
-        amax = -math.inf
-        for q in range(na):
-            d = pa[q, 0] * nx + pa[q, 1] * ny
-            amin = min(amin, d)
-            amax = max(amax, d)
-        bmin = math.inf
-        bmax = -math.inf
-        for q in range(nb):
-            rx = pb[q, 0] - ox
-            ry = pb[q, 1] - oy
-            vx = ox + rx * c + ry * s + dx
-            vy = oy - rx * s + ry * c + dy
-            d = vx * nx + vy * ny
-            bmin = min(bmin, d)
-            bmax = max(bmax, d)
+        amin, amax = extent(pa, nx, ny)
+        bmin, bmax = turned_extent(pb, ox, oy, c, s, dx, dy, nx, ny)
         g = max(bmin - amax, amin - bmax)
         if g > best:
             best = g

@@ -292,36 +292,14 @@ def sweep_contact(pa, pb, ox, oy, turn, vx, vy, horizon, margin):
     """
     c = math.cos(turn)
     s = math.sin(turn)
-    na = pa.shape[0]
-    nb = pb.shape[0]
     t_in = 0.0
     t_out = horizon
-    for i in range(na + nb):
-        if i < na:
-            j = (i + 1) % na
-            ex = pa[j, 0] - pa[i, 0]
-            ey = pa[j, 1] - pa[i, 1]
-        else:
-            k = i - na
-            j = (k + 1) % nb
-            ex0 = pb[j, 0] - pb[k, 0]
-            ey0 = pb[j, 1] - pb[k, 1]
-            ex = ex0 * c + ey0 * s
-            ey = -ex0 * s + ey0 * c
-        norm = math.sqrt(ex * ex + ey * ey)
-        if norm == 0.0:
+    for i in range(pa.shape[0] + pb.shape[0]):
+        nx, ny, ok = H.sat_axis(pa, pb, i, c, s)
+        if not ok:
             continue
-        nx = -ey / norm
-        ny = ex / norm
         amin, amax = H.extent(pa, nx, ny)
-        bmin = math.inf
-        bmax = -math.inf
-        for q in range(nb):
-            rx = pb[q, 0] - ox
-            ry = pb[q, 1] - oy
-            d = (ox + rx * c + ry * s) * nx + (oy - rx * s + ry * c) * ny
-            bmin = min(bmin, d)
-            bmax = max(bmax, d)
+        bmin, bmax = H.turned_extent(pb, ox, oy, c, s, 0.0, 0.0, nx, ny)
         vn = vx * nx + vy * ny
         # close on this axis while bmin + vn t - amax <= margin and amin - bmax - vn t <= margin
         lo = amin - margin - bmax

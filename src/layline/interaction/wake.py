@@ -70,6 +70,17 @@ R_CL = dyn.REC_NAMES.index("cl_sail")
 R_CD = dyn.REC_NAMES.index("cd_sail")
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _sail_set(cmd, model):
+    """The sail set the command carries, within the yacht's sail chart."""
+    iset = int(cmd[dyn.C_SET])
+    if iset < 0:
+        return 0
+    if iset >= model.sail_tab.shape[0]:
+        return model.sail_tab.shape[0] - 1
+    return iset
+
+
 @njit(cache=True, error_model="numpy")
 def source_point(y, cmd, rec, model, tws, twd, t, out):
     """The boat's current point of its wake (``VX_*`` slots) from its state, commands and last forces.
@@ -79,11 +90,7 @@ def source_point(y, cmd, rec, model, tws, twd, t, out):
     """
     psi = y[dyn.IPSI]
     phi = y[dyn.IPHI]
-    iset = int(cmd[dyn.C_SET])
-    if iset < 0:
-        iset = 0
-    elif iset >= model.sail_tab.shape[0]:
-        iset = model.sail_tab.shape[0] - 1
+    iset = _sail_set(cmd, model)
     reef = cmd[dyn.C_REEF]
     area = model.sail_tab[iset, _sails.T_SCALARS, _sails.S_AREA] * reef * reef
     h_eff = model.sail_tab[iset, _sails.T_SCALARS, _sails.S_HEFF0] * reef
@@ -275,11 +282,7 @@ def receiver_point(y, cmd, model):
     """Where a boat's sails feel the wind: its centre of effort, heeled (east, north, height) [m]."""
     psi = y[dyn.IPSI]
     phi = y[dyn.IPHI]
-    iset = int(cmd[dyn.C_SET])
-    if iset < 0:
-        iset = 0
-    elif iset >= model.sail_tab.shape[0]:
-        iset = model.sail_tab.shape[0] - 1
+    iset = _sail_set(cmd, model)
     z = model.sail_tab[iset, _sails.T_SCALARS, _sails.S_HNOM]  # the CE above G
     x = y[dyn.IX] + model.x_ce * math.sin(psi) + z * math.sin(phi) * math.cos(psi)
     yy = y[dyn.IY] + model.x_ce * math.cos(psi) - z * math.sin(phi) * math.sin(psi)
