@@ -34,7 +34,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 HERE = Path(__file__).resolve().parent
-README_FIGURES = ("bench_physics", "bench_race", "bench_decision", "bench_orc", "random_races")
+README_FIGURES = ("bench_physics", "bench_race", "bench_decision", "bench_orc", "random_races", "bench_interaction",
+                  "bench_play", "bench_cli", "bench_polar_vs_python_vpp")
 # options that change how a script runs, not what it measures (random_races: its figures do not
 # depend on the number of processes, and nothing else runs beside it)
 EXTRA_ARGS = {"random_races": ["--jobs", str(os.cpu_count() or 1)]}
