@@ -32,21 +32,26 @@ def _race(n: int, duration: float, shadow: bool, course: dict, rules: bool = Fal
     return scenario.build(scenario.scenario_from_dict(d))
 
 
-def per_boat_step_us(n: int, duration: float, course: dict, repeat: int = 2) -> dict:
+def per_boat_step_us(n: int, duration: float, course: dict, repeat: int = 3) -> dict:
     out = {}
-    for key, shadow, rules in (("off", False, False), ("shadow", True, False), ("both", True, True)):
-        race = _race(n, duration, shadow, course, rules)
+    kinds = (("off", False, False), ("shadow", True, False), ("both", True, True))
+    races = {key: _race(n, duration, shadow, course, rules) for key, shadow, rules in kinds}
+    best = {}
+    for race in races.values():
         race.run()  # compile and warm
-        best = float("inf")
-        for _ in range(repeat):
-            r = race.runner()
+    # the kinds in turn, ``repeat`` rounds, the best of each: a machine whose speed drifts (a shared host)
+    # slows every kind alike instead of the one that happened to run then
+    for _ in range(repeat):
+        for key, shadow, _rules in kinds:
+            r = races[key].runner()
             t0 = time.perf_counter()
             res = r.sail()
-            best = min(best, time.perf_counter() - t0)
-        steps = float(np.sum(res.end_time / race.dt))
-        out[key] = best / steps * 1e6
-        if shadow:
-            out[f"{key}_disturbed"] = int(np.sum(r.state.DIST[:, D_SRC] >= 0))
+            el = time.perf_counter() - t0
+            steps = float(np.sum(res.end_time / races[key].dt))
+            best[key] = min(best.get(key, float("inf")), el / steps * 1e6)
+            if shadow:
+                out[f"{key}_disturbed"] = int(np.sum(r.state.DIST[:, D_SRC] >= 0))
+    out.update(best)
     return out
 
 
