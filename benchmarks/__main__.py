@@ -27,10 +27,11 @@ import os
 import platform
 import subprocess
 import sys
-import tempfile
 import time
 from datetime import UTC, datetime
 from pathlib import Path
+
+from layline.files import write_text
 
 ROOT = Path(__file__).resolve().parents[1]
 HERE = Path(__file__).resolve().parent
@@ -90,12 +91,9 @@ def run_script(name: str, quick: bool) -> dict:
 
 
 def write_json(obj: dict, path: Path) -> None:
+    """The figures as JSON, through a temporary file (``layline.files.write_text``)."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
-    with os.fdopen(fd, "w", encoding="utf-8") as fh:
-        json.dump(obj, fh, indent=1)
-        fh.write("\n")
-    os.replace(tmp, path)
+    write_text(path, json.dumps(obj, indent=1) + "\n", "the figures")
 
 
 def main(argv: list[str] | None = None) -> int:

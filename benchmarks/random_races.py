@@ -60,6 +60,8 @@ from pathlib import Path
 
 import numpy as np
 
+from layline.files import write_text
+
 ROUND_WINDOW_S = 60.0  # heading range taken over [t - W, t + W] round a rounding [s]
 FINISH_WINDOW_S = 120.0  # ... over [t - W, t] before a finish [s]
 TURN_LIMITS_DEG = (270.0, 300.0)
@@ -376,13 +378,10 @@ def run(seed: int, n: int, jobs: int = 1, n_worst: int = 5, first: int = 0,
     return findings(races, seed, n_worst), races
 
 
-def _write_json(obj, path: Path) -> None:
+def _write_json(obj: dict, path: Path) -> None:
+    """The figures as JSON, through a temporary file (``layline.files.write_text``)."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
-    with os.fdopen(fd, "w", encoding="utf-8") as fh:
-        json.dump(obj, fh, indent=1)
-        fh.write("\n")
-    os.replace(tmp, path)
+    write_text(path, json.dumps(obj, indent=1) + "\n", "the figures")
 
 
 def _write_scenario(seed: int, index: int, path: Path) -> None:

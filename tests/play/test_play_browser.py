@@ -175,15 +175,19 @@ def test_the_replay_draws_what_each_boat_carries_and_marks_the_decisions(browser
     page.close()
 
 
-def _sail_to(page, t_end, timeout_s=120.0):
-    """Let the race run to t_end, holding every prompt on the way."""
+def _sail_until(page, js, timeout_s=120.0, what=""):
+    """Let the race run until ``js`` holds, holding every prompt on the way (the race waits at a prompt)."""
     t0 = time.monotonic()
-    while page.evaluate("() => replay.getTime()") < t_end:
+    while not page.evaluate(js):
         if time.monotonic() - t0 > timeout_s:
-            raise AssertionError(f"timed out sailing to {t_end} s")
+            raise AssertionError(f"timed out waiting for {what or js}")
         if page.evaluate("() => !!replay.live.prompt"):
             page.keyboard.press("H")
         page.wait_for_timeout(200)
+
+
+def _sail_to(page, t_end, timeout_s=120.0):
+    _sail_until(page, f"() => replay.getTime() >= {t_end}", timeout_s, f"the race at {t_end} s")
 
 
 def test_steer_to_a_typed_twa_and_a_bad_value_is_named(browser, server):
@@ -193,7 +197,8 @@ def test_steer_to_a_typed_twa_and_a_bad_value_is_named(browser, server):
     page.goto(url)
     _wait(page, "() => window.replay && replay.ready && replay.live && replay.live.connected", 60, "the live page")
     me = page.evaluate("() => replay.sailor")
-    _sail_to(page, 40.0)
+    # past the first header's prompt, with none open (an order while a prompt is open is refused: answer it first)
+    _sail_until(page, "() => replay.getTime() >= 60 && !replay.live.prompt", 120, "the race at 60 s, no prompt")
     page.select_option("#steer-kind", "twa")
     page.fill("#steer-deg", "500")
     page.click("#steer-go")
@@ -201,7 +206,7 @@ def test_steer_to_a_typed_twa_and_a_bad_value_is_named(browser, server):
     page.fill("#steer-deg", "80")
     page.click("#steer-go")
     t1 = page.evaluate("() => replay.getTime()")
-    _wait(page, "() => replay.live.decisions.some(d => d.kind === 'command')", 30, "the order in the log")
+    _sail_until(page, "() => replay.live.decisions.some(d => d.kind === 'command')", 30, "the order in the log")
     _sail_to(page, t1 + 40.0)
     twa = abs(page.evaluate(f"() => replay.sample({me}).twa"))
     assert abs(twa - 80.0) < 8.0, twa  # she sails the typed TWA, on the tack she was on

@@ -4,7 +4,7 @@
 // A prompt is drawn from its message (title, question, one button per option with its keys, a
 // countdown), so a new decision kind needs nothing here.
 import { appendRecords } from './model.js';
-import { fmtClock } from './ui.js';
+import { el, fmtClock } from './ui.js';
 
 const STYLE = `
 #prompt { top: 96px; left: 50%; transform: translateX(-50%); min-width: 360px; max-width: 520px; border: 2px solid #ffd23f; display: none; }
@@ -30,17 +30,6 @@ const STYLE = `
 #live-errors { right: 10px; bottom: 140px; max-width: 360px; font-size: 12px; color: #ffb4a8; display: none; }
 .boat-row.sailor .name { font-weight: 700; color: #ffe14d; }
 `;
-
-function el(tag, attrs = {}, parent = null, text = null) {
-  const e = document.createElement(tag);
-  for (const [k, v] of Object.entries(attrs)) {
-    if (k === 'class') e.className = v;
-    else e.setAttribute(k, v);
-  }
-  if (text !== null) e.textContent = text;
-  if (parent) parent.appendChild(e);
-  return e;
-}
 
 const SPEEDS = [1, 2, 4, 8, 16];
 const STEP_DEG = 5;

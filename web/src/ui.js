@@ -5,7 +5,8 @@ import { wrap180 } from './interp.js';
 
 const SPEEDS = [1, 2, 4, 8, 16];
 
-function el(tag, attrs = {}, parent = null, text = null) {
+/** A DOM element with attributes ('class' sets the class name), optional text, appended to parent. */
+export function el(tag, attrs = {}, parent = null, text = null) {
   const e = document.createElement(tag);
   for (const [k, v] of Object.entries(attrs)) {
     if (k === 'class') e.className = v;
