@@ -55,7 +55,8 @@ def interrupt(args, cwd: Path, ready, ready_timeout: float = 600.0):
         while p.poll() is None and time.monotonic() - t0 < 60.0:
             _read(master, buf, 0.05)
         elapsed = time.monotonic() - t0
-        while _read(master, buf, 0.2):
+        t1 = time.monotonic()  # the rest of the output, until the terminal closes (bounded: a process that
+        while time.monotonic() - t1 < 10.0 and _read(master, buf, 0.2):  # did not stop fails below, not here)
             pass
     finally:
         if p.poll() is None:

@@ -101,6 +101,34 @@ def test_a_failed_or_interrupted_write_leaves_the_earlier_file_and_no_temporary(
     assert sorted(x.name for x in tmp_path.iterdir()) == ["out.csv"]
 
 
+def test_a_ctrl_c_inside_a_writer_lets_it_finish_then_stops_before_the_rename(tmp_path):
+    """A writer holding a lock when Ctrl-C arrives must get to release it (xarray's NetCDF lock, left held by
+    an interrupted write, made the sweep's next write wait for ever); the interrupt then stops the write
+    before the rename, so the earlier file is kept."""
+    import signal
+    import threading
+
+    p = tmp_path / "out.csv"
+    p.write_text("good\n")
+    lock = threading.Lock()
+    done = []
+
+    def writer(tmp):
+        with lock:
+            os.kill(os.getpid(), signal.SIGINT)  # delivered at the next bytecode: inside the lock
+            tmp.write_text("whole\n")
+            done.append(True)
+
+    with pytest.raises(KeyboardInterrupt):
+        write_with(p, writer, "the table")
+    assert done and not lock.locked()
+    assert p.read_text() == "good\n"
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["out.csv"]
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    write_with(p, lambda tmp: tmp.write_text("new\n"))  # and the next write goes through
+    assert p.read_text() == "new\n"
+
+
 def test_a_written_file_has_the_usual_mode_and_the_whole_text(tmp_path):
     p = write_text(tmp_path / "sub" / "a.txt", "line\r\nend", "the text")
     assert p.read_bytes() == b"line\r\nend"

@@ -8,7 +8,9 @@ that pick the format by suffix work) and renames it over the target only when th
 a failed, interrupted or disk-full write leaves the earlier file as it was and no temporary file
 behind, and becomes an ``OutputError`` naming what was written, where, why and what was kept.
 ``write_with`` hands the temporary path to a writer that needs a file name (NetCDF, matplotlib);
-``write_text`` writes a text.
+``write_text`` writes a text. A Ctrl-C during a writer takes effect when the writer returns, before the
+rename (``sigint_deferred``): a library writer stopped halfway can leave its own locks held (xarray's
+NetCDF lock did, and the next write waited for it for ever).
 """
 
 from __future__ import annotations
@@ -16,8 +18,10 @@ from __future__ import annotations
 import contextlib
 import errno
 import os
+import signal
 import stat
 import tempfile
+import threading
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
@@ -155,11 +159,32 @@ def atomic(path: str | Path, what: str = "the file") -> Iterator[Path]:
         raise
 
 
+@contextlib.contextmanager
+def sigint_deferred() -> Iterator[None]:
+    """Hold a Ctrl-C (SIGINT) that arrives inside the block and raise it as ``KeyboardInterrupt`` at its end.
+
+    Only in the main thread and only over Python's own SIGINT handler (a handler the caller installed is left
+    alone). For short critical sections: a writer's locks and files are released before the interrupt."""
+    if threading.current_thread() is not threading.main_thread() or \
+            signal.getsignal(signal.SIGINT) is not signal.default_int_handler:
+        yield
+        return
+    got = []
+    signal.signal(signal.SIGINT, lambda signum, frame: got.append(signum))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+    if got:
+        raise KeyboardInterrupt
+
+
 def write_with(path: str | Path, write: Callable[[Path], object], what: str = "the file") -> Path:
     """Call ``write(tmp)`` on a temporary path in the target's folder, then rename it to ``path``
-    (``atomic``); returns ``path``."""
+    (``atomic``); returns ``path``. A Ctrl-C during ``write`` stops it when it returns: the temporary file is
+    removed and the earlier file kept."""
     p = Path(path)
-    with atomic(p, what) as tmp:
+    with atomic(p, what) as tmp, sigint_deferred():
         write(tmp)
     return p
 

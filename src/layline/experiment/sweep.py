@@ -36,7 +36,17 @@ def _write_chunk(path: Path, s: dict, digest: str, i: int) -> None:
         coords={"run": s["run"]},
     )
     ds.attrs.update(experiment_hash=digest, chunk=i)
-    write_with(path, lambda tmp: ds.to_netcdf(tmp, engine="netcdf4"), f"chunk {i}")
+    _write_local(path, ds, f"chunk {i}")
+
+
+def _write_local(path: Path, ds: xr.Dataset, what: str) -> None:
+    """Write a dataset held in memory with a lock of this process. With a ``distributed`` client as the default
+    scheduler, xarray takes a lock on the scheduler for every write (a round trip, and a Ctrl-C during it left
+    the driver waiting on that lock for ever: issue 21); the data here is in memory, so no lock is shared."""
+    import dask
+
+    with dask.config.set(scheduler="synchronous"):
+        write_with(path, lambda tmp: ds.to_netcdf(tmp, engine="netcdf4"), what)
 
 
 def read_chunk(path: Path, digest: str, start: int, stop: int) -> dict | None:
@@ -132,7 +142,7 @@ def sweep(
                 # (dask's "Compute Failed" block) is silenced
                 cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
                                        silence_logs=logging.ERROR)
-                own = client = Client(cluster)
+                own = client = Client(cluster, set_as_default=False)  # ours: not the caller's dask scheduler
         futs = {}
         try:
             session = os.urandom(4).hex()  # a cancelled future of an earlier call must not be reused
@@ -154,7 +164,7 @@ def sweep(
             }
             written = 0
             log_path = out_dir / "chunks.log"
-            for fut in as_completed(futs):
+            for fut in as_completed(futs, loop=client.loop):  # the client is not the default one
                 i = futs[fut]
                 s = fut.result()
                 _write_chunk(_chunk_path(out_dir, i), s, digest, i)
@@ -189,7 +199,7 @@ def sweep(
     for v in list(ds.variables):
         if ds[v].dtype == object:
             ds[v] = ds[v].astype(str)
-    write_with(out_dir / "results.nc", lambda tmp: ds.to_netcdf(tmp, engine="netcdf4"), "the sweep results")
+    _write_local(out_dir / "results.nc", ds, "the sweep results")
     return res
 
 
@@ -212,7 +222,7 @@ def connect(address: str, timeout_s: float = CONNECT_TIMEOUT_S):
     for name in ("distributed", "tornado", "asyncio"):
         logging.getLogger(name).setLevel(logging.CRITICAL)
     try:
-        return Client(text, timeout=f"{timeout_s:g}s")
+        return Client(text, timeout=f"{timeout_s:g}s", set_as_default=False)
     except (OSError, TimeoutError, ValueError) as exc:
         why = " ".join(str(exc).split())[:160] or type(exc).__name__
         raise ConfigError(f"--scheduler = {address!r}: no dask scheduler answers there within {timeout_s:g} s "
