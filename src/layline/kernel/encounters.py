@@ -58,6 +58,7 @@ MAX_HEAD_UP = 45.0 * math.pi / 180.0  # the most it heads up off the wind [rad]
 # per boat: the rules' state kept between evaluations (docs/rules.md §3)
 RB_TACK, RB_TACKING, RB_TWA, RB_TURN_T, RB_CHANGED, RB_T31, RB_MODE, RB_TARGET, RB_VX, RB_VY, RB_VX0, RB_VY0 = range(12)
 N_RB = 12
+V_X, V_Y, V_TX, V_TY = range(4)  # a boat's ground velocity now and, after a tack now, close-hauled (encounters)
 COURSE_CHANGE = 2.0 * math.pi / 180.0  # a change of the crew's steering target this large is a change of course
 # per pair, kept by the lower-numbered boat in one of its K slots
 (REL_OTHER, REL_GIVE, REL_ROW_T, REL_BECAUSE, REL_TURN_T, REL_KC0, REL_INC_T, REL_KC_PREV, REL_ML_GIVER, REL_ML_RULE,
@@ -151,6 +152,7 @@ def encounters(t, Y, OBS, NS, STATUS, navp, models, model_idx, TWD, GROUP, HULL,
     nb = Y.shape[0]
     boxes = np.zeros((nb, 4))
     active = np.zeros(nb, dtype=np.bool_)
+    vel = np.zeros((nb, 4))  # ground velocity now (east, north) and close-hauled on the other tack after a tack
     reach = 0.0
     for b in range(nb):
         OBS[b, O_GW_OTHER] = -1.0
@@ -182,6 +184,12 @@ def encounters(t, Y, OBS, NS, STATUS, navp, models, model_idx, TWD, GROUP, HULL,
         # COURSE_CHANGE), not the helmsman's weaving round a steady one (its yaw rate passes
         # rules.TURNING_RATE now and then)
         vx, vy = _velocity(Y[b])
+        h_new = TWD[b] + tk * navp[b, P_TWA_UP_HDG]  # close-hauled on the other tack
+        sp = 0.7 * math.sqrt(Y[b, dyn.IU] ** 2 + Y[b, dyn.IV] ** 2)  # slowed by the tack
+        vel[b, V_X] = vx
+        vel[b, V_Y] = vy
+        vel[b, V_TX] = sp * math.sin(h_new)
+        vel[b, V_TY] = sp * math.cos(h_new)
         if NS[b, NS_MODE] != RB[b, RB_MODE] or abs(wrap_pi(NS[b, NS_TARGET] - RB[b, RB_TARGET])) > COURSE_CHANGE:
             if RB[b, RB_TURN_T] < t - 0.5:  # a new change of course: her velocity before it
                 RB[b, RB_VX0] = RB[b, RB_VX]
@@ -238,23 +246,28 @@ def encounters(t, Y, OBS, NS, STATUS, navp, models, model_idx, TWD, GROUP, HULL,
                     if boxes[b, 0] > boxes[a, 2] or boxes[b, 2] < boxes[a, 0] or boxes[b, 1] > boxes[a, 3] \
                             or boxes[b, 3] < boxes[a, 1]:
                         continue
-                    _pair(a, b, t, Y, OBS, NS, navp, models, model_idx, TWD, POLY, RB, REL, INC, INC_N,
-                          (penalty_deg, period), log, course, TG)
+                    if _near(a, b, Y, OBS, navp, models, model_idx, vel):
+                        _pair(a, b, t, Y, OBS, NS, navp, models, model_idx, TWD, POLY, RB, REL, INC, INC_N,
+                              (penalty_deg, period), log, course, TG, vel)
 
 
 @njit(cache=True, error_model="numpy")
-def _pair(a, b, t, Y, OBS, NS, navp, models, model_idx, TWD, POLY, RB, REL, INC, INC_N, cost, log, course, TG):
-    """One pair of neighbours: conflict for the crews, rules 10–16, contact and breaches.
+def _apart(d_now, rvx, rvy, horizon, margin):
+    """True when two points d_now apart, closing at most at the relative velocity (rvx, rvy), cannot come
+    within ``margin`` in ``horizon`` seconds (the closest approach is then not worth computing: it is at least
+    d_now - horizon |v|; a metre's allowance keeps the answer exactly the closest approach's)."""
+    return d_now - horizon * math.sqrt(rvx * rvx + rvy * rvy) > margin + 1.0
 
-    ``cost`` = (penalty degrees, the time to the next evaluation [s]).
-    """
-    penalty_deg, period = cost
+
+@njit(cache=True, error_model="numpy")
+def _near(a, b, Y, OBS, navp, models, model_idx, vel):
+    """The cheap part of a pair, for every pair of neighbours: their gap (``O_NEAREST``), whether a tack now
+    would not pass the other clear (``O_TACK_OK``), and whether they can come near each other within the
+    look-ahead (then ``_pair`` judges them)."""
     ma = models[model_idx[a]]
     mb = models[model_idx[b]]
     xa, ya = Y[a, dyn.IX], Y[a, dyn.IY]
     xb, yb = Y[b, dyn.IX], Y[b, dyn.IY]
-    vax, vay = _velocity(Y[a])
-    vbx, vby = _velocity(Y[b])
     lmax = max(ma.loa, mb.loa)
     margin = 0.5 * (ma.loa + mb.loa) + CLEARANCE * lmax  # centre to centre
     d_now = math.sqrt((xb - xa) ** 2 + (yb - ya) ** 2)
@@ -267,18 +280,43 @@ def _pair(a, b, t, Y, OBS, NS, navp, models, model_idx, TWD, POLY, RB, REL, INC,
         look_s = navp[s, P_LOOK]
         if OBS[s, O_TACK_OK] == 0.0 or d_now > 2.0 * margin + look_s * 12.0:
             continue
-        tk = RB[s, RB_TACK]
-        h_new = TWD[s] + tk * navp[s, P_TWA_UP_HDG]  # close-hauled on the other tack
-        sp = 0.7 * math.sqrt(Y[s, dyn.IU] ** 2 + Y[s, dyn.IV] ** 2)  # slowed by the tack
-        ovx, ovy = _velocity(Y[o])
-        _, d = closest_approach(Y[o, dyn.IX] - Y[s, dyn.IX], Y[o, dyn.IY] - Y[s, dyn.IY],
-                                ovx - sp * math.sin(h_new), ovy - sp * math.cos(h_new), look_s)
+        rvx = vel[o, V_X] - vel[s, V_TX]
+        rvy = vel[o, V_Y] - vel[s, V_TY]
+        if _apart(d_now, rvx, rvy, look_s, margin):
+            continue
+        _, d = closest_approach(Y[o, dyn.IX] - Y[s, dyn.IX], Y[o, dyn.IY] - Y[s, dyn.IY], rvx, rvy, look_s)
         if d < margin:
             OBS[s, O_TACK_OK] = 0.0
+    if d_now < margin:
+        return True
+    rvx = vel[b, V_X] - vel[a, V_X]
+    rvy = vel[b, V_Y] - vel[a, V_Y]
+    look = max(navp[a, P_LOOK], navp[b, P_LOOK])
+    if _apart(d_now, rvx, rvy, look, margin):
+        return False
+    _, d_c = closest_approach(xb - xa, yb - ya, rvx, rvy, look)
+    return d_c < margin  # else they will not come near each other within the look-ahead
+
+
+@njit(cache=True, error_model="numpy")
+def _pair(a, b, t, Y, OBS, NS, navp, models, model_idx, TWD, POLY, RB, REL, INC, INC_N, cost, log, course, TG,
+          vel):
+    """One pair of neighbours that can come near each other (``_near``): conflict for the crews, rules 10–16,
+    contact and breaches.
+
+    ``cost`` = (penalty degrees, the time to the next evaluation [s]).
+    """
+    penalty_deg, period = cost
+    ma = models[model_idx[a]]
+    mb = models[model_idx[b]]
+    xa, ya = Y[a, dyn.IX], Y[a, dyn.IY]
+    xb, yb = Y[b, dyn.IX], Y[b, dyn.IY]
+    vax, vay = vel[a, V_X], vel[a, V_Y]
+    vbx, vby = vel[b, V_X], vel[b, V_Y]
+    lmax = max(ma.loa, mb.loa)
+    margin = 0.5 * (ma.loa + mb.loa) + CLEARANCE * lmax  # centre to centre
     look = max(navp[a, P_LOOK], navp[b, P_LOOK])
     t_c, d_c = closest_approach(xb - xa, yb - ya, vbx - vax, vby - vay, look)
-    if d_c >= margin and d_now >= margin:
-        return  # they will not come near each other within the look-ahead
     k = _slot(REL, a, b, t)
     room_giver, room_rule = _mark_room(a, b, k, t, Y, POLY, RB, REL, TWD, navp, models, model_idx, course, TG)
     give, rule = R.right_of_way(POLY[a], Y[a, dyn.IPSI], RB[a, RB_TACK], RB[a, RB_TACKING] > 0.0, POLY[b],
