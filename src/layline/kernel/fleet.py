@@ -22,9 +22,26 @@ from layline.wind.bank import is_steady, sample
 from layline.yacht import dynamics as dyn
 
 
+@njit(cache=True, error_model="numpy")
+def new_work(Y, C, OBS, REC, HS, TS, NS, navp):
+    """A boat's working arrays for ``advance_boat``, made once per thread block and used for boat after boat
+    (made per boat and per span they cost a dozen allocations each time: in a lockstep race, whose spans are
+    a few steps long, a third of the time of a step)."""
+    return (np.empty(Y.shape[1]), np.empty(C.shape[1]), np.empty(OBS.shape[1]), np.empty(REC.shape[1]),
+            np.empty(HS.shape[1]), np.empty(TS.shape[1]), np.empty(NS.shape[1]), np.empty(navp.shape[1]),
+            np.zeros((5, dyn.NSTATE)), np.zeros(4), np.zeros(N_FORCE_CMDS))
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def get_row(row, A, b):
+    """row = A[b] as a loop (no view of the shared array: see ``advance_boat``)."""
+    for i in range(row.shape[0]):
+        row[i] = A[b, i]
+
+
 @njit(cache=True, inline="always", error_model="numpy")
 def advance_boat(b, Y, C, OBS, REC, HS, TS, NS, helms, trims, navp, models, model_idx, bank, wind_idx, course,
-                  TG, DEBT, STATUS, T_FINISH, STEP, PENDING, NAV_SKIP, clock, dist, traj, log):
+                  TG, DEBT, STATUS, T_FINISH, STEP, PENDING, NAV_SKIP, clock, dist, traj, log, work):
     """Boat b from its step STEP[b] up to step_end (the body of ``advance_fleet`` and of the lockstep's spans).
 
     The boat's rows are copied into arrays of its own for the span and written back at the end: views
@@ -32,22 +49,26 @@ def advance_boat(b, Y, C, OBS, REC, HS, TS, NS, helms, trims, navp, models, mode
     and on several threads those counts fight over one cache line (the fleet ran slower on two threads
     than on one). ``clock`` is (dt, step_end, n_steps, helm_every, trim_every, record_every) and ``log``
     the event log (ev_t, ev_kind, ev_val, ev_n); ``dist`` = (speed factor, direction shift, source boat or
-    -1) is the disturbance of the boat's wind held over the span (``interaction.field``). A call of more
-    than 30 arguments is compiled by CPython
+    -1) is the disturbance of the boat's wind held over the span (``interaction.field``); ``work`` the
+    arrays the rows are copied into (``new_work``). A call of more than 30 arguments is compiled by CPython
     as a call with *args, which numba cannot inline.
     """
     dt, step_end, n_steps, helm_every, trim_every, record_every = clock
     model = models[model_idx[b]]
     k = wind_idx[b]
-    y = Y[b].copy()
-    c = C[b].copy()
-    obs = OBS[b].copy()
-    rec = REC[b].copy()
-    hs = HS[b].copy()
-    ts = TS[b].copy()
-    ns = NS[b].copy()
-    np_ = navp[b].copy()
-    bufs = (np.zeros((5, dyn.NSTATE)), np.zeros(4), np.zeros(N_FORCE_CMDS), rec[:0])
+    y, c, obs, rec, hs, ts, ns, np_, w_stages, w_ev, w_cmd = work
+    get_row(y, Y, b)
+    get_row(c, C, b)
+    get_row(obs, OBS, b)
+    get_row(rec, REC, b)
+    get_row(hs, HS, b)
+    get_row(ts, TS, b)
+    get_row(ns, NS, b)
+    get_row(np_, navp, b)
+    w_stages.fill(0.0)
+    w_ev.fill(0.0)
+    w_cmd.fill(0.0)
+    bufs = (w_stages, w_ev, w_cmd, rec[:0])
     crew = (hs, ts, ns, np_, helms[b], trims[b], model)
     steady = is_steady(bank, k)  # a steady, uniform wind is sampled once (the same value bit for bit)
     tws0, twd0 = sample(bank, k, 0.0, 0.0, 0.0)
@@ -119,12 +140,13 @@ def advance_fleet(Y, C, OBS, REC, HS, TS, NS, helms, trims, navp, models_t, mode
         models = models_t[j]
         bank = banks_t[j]
         course = courses_t[j]
+        work = new_work(Y, C, OBS, REC, HS, TS, NS, navp)
         for b in range(j, nb, nt):
             if STATUS[b] != ST_RACING or PENDING[b] != DEC_NONE:
                 continue
             advance_boat(b, Y, C, OBS, REC, HS, TS, NS, helms, trims, navp, models, model_idx, bank,
                           wind_idx, course, TG, DEBT, STATUS, T_FINISH, STEP, PENDING, NAV_SKIP, clock, alone, traj,
-                          log)
+                          log, work)
 
 
 @njit(cache=True, error_model="numpy")
@@ -135,8 +157,9 @@ def advance_serial(Y, C, OBS, REC, HS, TS, NS, helms, trims, navp, models, model
     clock = (dt, step_end, n_steps, helm_every, trim_every, record_every)
     log = (ev_t, ev_kind, ev_val, ev_n)
     alone = (1.0, 0.0, -1.0)
+    work = new_work(Y, C, OBS, REC, HS, TS, NS, navp)
     for b in range(Y.shape[0]):
         if STATUS[b] != ST_RACING or PENDING[b] != DEC_NONE:
             continue
         advance_boat(b, Y, C, OBS, REC, HS, TS, NS, helms, trims, navp, models, model_idx, bank, wind_idx,
-                      course, TG, DEBT, STATUS, T_FINISH, STEP, PENDING, NAV_SKIP, clock, alone, traj, log)
+                      course, TG, DEBT, STATUS, T_FINISH, STEP, PENDING, NAV_SKIP, clock, alone, traj, log, work)

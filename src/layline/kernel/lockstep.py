@@ -38,7 +38,7 @@ from layline.interaction.wake import (
     source_point,
 )
 from layline.kernel.encounters import encounters
-from layline.kernel.fleet import advance_boat
+from layline.kernel.fleet import advance_boat, new_work
 from layline.wind.bank import sample
 from layline.yacht import dynamics as dyn
 
@@ -194,13 +194,14 @@ def _advance_lockstep(fleet, crews, models_t, model_idx, banks_t, wind_idx, cour
             models = models_t[j]
             bank = banks_t[j]
             course = courses_t[j]
+            work = new_work(Y, C, OBS, REC, HS, TS, NS, navp)
             for b in range(j, nb, nt):
                 if STATUS[b] != ST_RACING or PENDING[b] != DEC_NONE or STEP[b] >= s_next:
                     continue
                 dist = (DIST[b, D_FS], DIST[b, D_DB], DIST[b, D_SRC])
                 advance_boat(b, Y, C, OBS, REC, HS, TS, NS, helms, trims, navp, models, model_idx, bank,
                              wind_idx, course, TG, DEBT, STATUS, T_FINISH, STEP, PENDING, NAV_SKIP, span, dist,
-                             traj, log)
+                             traj, log, work)
         waiting = False
         racing = False
         for b in range(nb):
