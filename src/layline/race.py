@@ -20,24 +20,37 @@ import numpy as np
 from numba.typed import List as TypedList
 
 from layline import precompile
-from layline.course import CourseModel
-from layline.crew.helmsman import FIXED_AWA, FIXED_HEADING, FIXED_TWA, HelmParams
-from layline.crew.navigator import apply_order
+from layline.course import W_AX, W_AY, W_BX, W_BY, W_PX, W_PY, WP_GATE, WP_LINE, CourseModel
+from layline.crew.helmsman import FIXED_AWA, FIXED_HEADING, FIXED_TWA, HS_MANOEUVRE, HelmParams
+from layline.crew.navigator import MIN_MANOEUVRE_S, apply_order
 from layline.crew.navstate import (
+    AUTO_TO_MARK,
+    LEG_BEAT,
+    LEG_REACH,
     LEG_RUN,
+    MANUAL_OFF,
+    MANUAL_SAILOR,
+    MANUAL_TO_MARK,
     NS_DECISION,
     NS_GYBES,
+    NS_IN_TACK,
+    NS_LAST_TACK,
     NS_MANUAL,
     NS_MODE,
+    NS_SCHEDULED,
     NS_TACKS,
     NS_TARGET,
+    NS_TWA_DOWN_F,
     WHY_ORDER,
     begin_manoeuvre,
 )
-from layline.crew.observation import O_LEG_KIND, O_TWA, OBS_NAMES
+from layline.crew.observation import O_LEG_KIND, O_T, O_TWA, OBS_NAMES
 from layline.crew.strategy import (
+    P_AWA_UP,
     P_CLEAR_AIR,
     P_TACK_ON_HEADERS,
+    P_TWA_UP_HDG,
+    P_UP_AWA,
     RESP_DELAY,
     RESP_DUCK,
     RESP_HOLD,
@@ -55,6 +68,7 @@ from layline.events import (
     DEC_NONE,
     DECISION_NAMES,
     EV_GYBE,
+    EV_LAYLINE,
     EV_TACK,
     ST_RACING,
     STATUS_NAMES,
@@ -145,6 +159,7 @@ def _order_code(order, where: str) -> tuple[int, float]:
                       "'hold' or 'rule'")
 
 
+ZONE_HULL_LENGTHS = 3.0  # the zone round a mark (RRS 2021-2024, Definitions "Zone"): "round" is given within it
 PARALLEL_MIN_BOATS = 16  # fleets at least this large are advanced on all threads
 PRIVATE_COPY_MAX_BYTES = 64 * 2**20  # larger read-only arrays (a big weather grid) are shared by the threads
 
@@ -287,8 +302,12 @@ class Runner:
         "tack" or "gybe" (now), ("twa", deg), ("awa", deg) or ("heading", deg) to steer to (the sign of a
         TWA or AWA is the boat's tack), ("up", deg) or ("down", deg) to head up or bear away by a step, and
         "auto" to hand the boat back to its navigator (which lays and rounds the next mark). Steering
-        orders put the navigator aside until "auto". Applied at the boat's present step; the same orders at
-        the same steps sail the same race bit for bit.
+        orders put the navigator aside until "auto". "layline" calls the layline: the boat tacks now (gybes
+        on a run) onto the board that lays the next mark, and the navigator sails it there and rounds it
+        (``_to_mark``); "round" gives the rounding of the next mark to the navigator, within the mark's
+        zone. After the rounding a boat the sailor steered is hers again (manual, at the new leg's mode
+        and target), one the navigator sailed stays its. Applied at the boat's present step; the same
+        orders at the same steps sail the same race bit for bit.
         """
         s = self.state
         ns = s.NS[b]
@@ -301,7 +320,10 @@ class Runner:
                         float(y[dyn.IY]))
         tack = 1.0 if math.remainder(twd - y[dyn.IPSI], 2.0 * math.pi) >= 0.0 else -1.0  # the boat's tack now
         if order == "auto":
-            ns[NS_MANUAL] = 0.0
+            ns[NS_MANUAL] = MANUAL_OFF
+            return
+        if order in ("layline", "round"):
+            self._to_mark(b, order, tack)
             return
         if order in ("tack", "gybe"):
             if ns[NS_MODE] == FIXED_HEADING:  # turn through the wind (or dead downwind) by the TWA
@@ -313,7 +335,7 @@ class Runner:
             return
         if not (isinstance(order, tuple) and len(order) == 2 and order[0] in ("twa", "awa", "heading", "up", "down")):
             raise ConfigError(f"boat {name!r} command: order = {order!r}: expected 'tack', 'gybe', 'auto', "
-                              "('twa'|'awa'|'heading'|'up'|'down', degrees)")
+                              "'layline', 'round', ('twa'|'awa'|'heading'|'up'|'down', degrees)")
         kind, deg = order
         try:
             v = float(deg)
@@ -338,6 +360,49 @@ class Runner:
             else:
                 cur = abs(ns[NS_TARGET])
                 ns[NS_TARGET] = tack * min(max(cur + step, math.radians(1.0)), math.pi)
+
+    def _to_mark(self, b: int, order: str, tack: float) -> None:
+        """The sailor's "layline" or "round" (see ``command``): checked, then the boat sent to the mark
+        (``NS_MANUAL`` MANUAL_TO_MARK, or AUTO_TO_MARK when the navigator had it; crew.navigator.nav_step)."""
+        s = self.state
+        ns, obs, navp = s.NS[b], s.OBS[b], self.navp[b]
+        name = self.boats[b].name
+        cm = self.course
+        j = int(min(max(int(s.TG[b]), 0), cm.kind.shape[0] - 1))
+        if order == "round":
+            if cm.kind[j] == WP_LINE:
+                raise ConfigError(f"boat {name!r} round: waypoint {j} is a line: expected a mark or a gate next")
+            x, y = float(s.Y[b, dyn.IX]), float(s.Y[b, dyn.IY])
+            w = cm.wp[j]
+            pts = ((w[W_AX], w[W_AY]), (w[W_BX], w[W_BY])) if cm.kind[j] == WP_GATE else ((w[W_PX], w[W_PY]),)
+            d = min(math.hypot(px - x, py - y) for px, py in pts)
+            zone = ZONE_HULL_LENGTHS * float(self.boats[b].model.loa)
+            if d > zone:
+                raise ConfigError(f"boat {name!r} round: {d:.0f} m from mark {j}: expected within the zone "
+                                  f"({ZONE_HULL_LENGTHS:g} hull lengths, {zone:.0f} m)")
+            ns[NS_SCHEDULED] = -1.0  # a delayed tack she ordered gives way to the rounding
+        else:
+            kind = int(obs[O_LEG_KIND])
+            if kind == LEG_REACH:
+                raise ConfigError(f"boat {name!r} layline: on a reach the mark is laid already: expected a beat "
+                                  "or a run")
+            since = float(obs[O_T]) - float(ns[NS_LAST_TACK])
+            if ns[NS_IN_TACK] > 0.0 and (s.HS[b, HS_MANOEUVRE] > 0.0 or since < MIN_MANOEUVRE_S):
+                raise ConfigError(f"boat {name!r} layline: mid-{'gybe' if kind == LEG_RUN else 'tack'} ({since:.0f} "
+                                  "s into it): expected the boat settled on one board")
+            # the navigator's own mode and target for the leg, on the board she is on, then turned through
+            # the wind (or dead downwind) as its own layline tack is (crew.navstate.begin_manoeuvre)
+            if kind == LEG_BEAT and navp[P_UP_AWA] > 0.0:
+                ns[NS_MODE], ns[NS_TARGET] = FIXED_AWA, tack * navp[P_AWA_UP]
+            elif kind == LEG_BEAT:
+                ns[NS_MODE], ns[NS_TARGET] = FIXED_TWA, tack * navp[P_TWA_UP_HDG]
+            else:
+                ns[NS_MODE], ns[NS_TARGET] = FIXED_TWA, tack * ns[NS_TWA_DOWN_F]
+            evbuf = np.full(4, -1.0)
+            begin_manoeuvre(ns, navp, obs, EV_TACK if kind == LEG_BEAT else EV_GYBE, evbuf, WHY_ORDER)
+            self._log(b, EV_LAYLINE, tack)  # as the navigator logs its own: the layline, then the manoeuvre
+            self._log(b, int(evbuf[2]), evbuf[3])
+        ns[NS_MANUAL] = MANUAL_TO_MARK if ns[NS_MANUAL] in (MANUAL_SAILOR, MANUAL_TO_MARK) else AUTO_TO_MARK
 
     def _log(self, b: int, kind: int, value: float) -> None:
         """Append an event to boat b's log at its present step (the kernel's key-event reserve kept)."""

@@ -210,3 +210,23 @@ def test_steer_to_a_typed_twa_and_a_bad_value_is_named(browser, server):
     _sail_to(page, t1 + 40.0)
     twa = abs(page.evaluate(f"() => replay.sample({me}).twa"))
     assert abs(twa - 80.0) < 8.0, twa  # she sails the typed TWA, on the tack she was on
+
+
+def test_call_the_layline_with_l_and_a_rounding_out_of_the_zone_is_named(browser, server):
+    """Issue 18 item 2: the keys L (call the layline) and R (round), listed on the page."""
+    url, _ = server
+    page = browser.new_page(viewport={"width": 1280, "height": 720})
+    page.goto(url)
+    _wait(page, "() => window.replay && replay.ready && replay.live && replay.live.connected", 60, "the live page")
+    keys = page.inner_text("#keys")
+    assert "Llayline" in keys.replace(" ", "") and "Rround" in keys.replace(" ", "")
+    assert page.is_visible("#order-layline") and page.is_visible("#order-round")
+    _sail_until(page, "() => replay.getTime() >= 70 && !replay.live.prompt", 120, "the race at 70 s, no prompt")
+    page.keyboard.press("R")  # far from the mark: refused, with the distance and the zone
+    _sail_until(page, "() => replay.live.errors.some(e => e.includes('round'))", 30, "the refusal")
+    err = page.evaluate("() => replay.live.errors.join(' ')")
+    assert "m from mark 1: expected within the zone (3 hull lengths" in err, err
+    page.keyboard.press("L")
+    _sail_until(page, "() => replay.live.decisions.some(d => d.chosen === 'layline')", 30, "the call in the log")
+    assert "order: layline (you)" in page.inner_text("#decision-log")
+    page.close()

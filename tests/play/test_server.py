@@ -33,6 +33,8 @@ BAD = [
     '{"type": "command", "order": "twa"}',
     '{"type": "hello", "since": 0, "extra": 1}',
     '{"type": "command", "order": "heading", "deg": NaN}',
+    '{"type": "command", "order": "layline", "deg": 0}',
+    '{"type": "command", "order": "round", "deg": 10}',
 ]
 
 
@@ -46,6 +48,10 @@ def test_every_bad_message_is_named_in_one_line():
         assert "\n" not in str(exc.value) and ("expected" in str(exc.value) or "unknown key" in str(exc.value))
     assert parse_message('{"type": "answer", "id": 3, "option": "tack"}').option == "tack"
     assert parse_message('{"type": "command", "order": "up", "deg": 5}').to_order() == ("up", 5.0)
+    for order in ("layline", "round"):  # no degrees: "we lay the mark from here", "round it"
+        assert parse_message(f'{{"type": "command", "order": "{order}"}}').to_order() == order
+        with pytest.raises(ValueError, match=f"command {order}: deg = 0.0: expected none"):
+            parse_message(f'{{"type": "command", "order": "{order}", "deg": 0}}').to_order()
     with pytest.raises(ValueError, match="at most"):
         parse_message("x" * (MAX_BYTES + 1))
 

@@ -13,7 +13,7 @@ import json
 import numpy as np
 import pytest
 
-from helpers.play_race import answering_script, short_beat
+from helpers.play_race import ANSWERS, answering_script, short_beat
 from layline import results, scenario
 from layline.debrief.report import DebriefSettings
 from layline.debrief.session import load_state, open_session, read_decisions
@@ -119,3 +119,36 @@ def test_a_bad_decision_log_is_one_line(tmp_path):
     p.write_text("[1, 2]")
     with pytest.raises(ConfigError, match="expected a JSON object"):
         read_decisions(p)
+
+
+LAYLINE_CALL_STEP = 4000  # 200 s: the sailor calls the layline 35 s before the navigator would ask
+
+
+def test_a_session_with_a_layline_call_played_as_a_script_sails_the_same_race_and_debriefs_the_call(tmp_path):
+    live = open_play(short_beat(), "you", tmp_path / "called", PlaySettings())
+    answers = ANSWERS
+    while (p := live.sail_to(LAYLINE_CALL_STEP)) is not None:
+        live.answer(answers.get(p.kind, "hold"), by="sailor")
+    call = live.command("layline")
+    assert call["step"] == LAYLINE_CALL_STEP and call["snapshot"] and call["order"] == "layline"
+    answering_script(live, answers)
+    assert not [d for d in live.log if d["step"] > LAYLINE_CALL_STEP]  # no prompt on the way to the mark
+    live.session.write_results(live.dataset())
+    first = results.load(tmp_path / "called" / "results.nc")
+    b = list(first["boat"].values).index("you")
+    kinds = first["event_kind"].values.astype(str)
+    mine = (first["event_boat"].values == b) & np.isclose(first["event_time"].values, 200.0)
+    assert sorted(kinds[mine]) == ["layline", "tack"]  # logged as a layline call, not a plain tack
+    again = open_play(short_beat(), None, tmp_path / "again", PlaySettings(), tmp_path / "called" / "decisions.json")
+    doc = play_headless(again, DebriefSettings(futures=2, horizon="seconds", horizon_s=60.0))  # (all reach the
+    # mark, the finish, in a horizon to the mark: the same DMG)
+    _same_race(first, results.load(tmp_path / "again" / "results.nc"))
+    d = next(x for x in doc["decisions"] if x["kind"] == "command")
+    assert d["chosen"] == "layline" and d["t"] == 200.0
+    alt = {a["key"]: a for a in d["alternatives"]}
+    assert list(alt) == ["sailor", "crew", "tack", "delay", "hold"]
+    assert alt["sailor"]["label"] == "your choice (layline)" and alt["sailor"]["row"] != alt["tack"]["row"]
+    for a in alt.values():  # a gain or loss against the best for each, in the known wind and the futures
+        assert a["vs_best_m"] <= 0.0 and a["expected_vs_best_m"] <= 0.0 and a["vs_best_s"] is not None
+    assert max(a["vs_best_m"] for a in alt.values()) == 0.0 and alt["sailor"]["vs_best_m"] == 0.0
+    assert alt["hold"]["vs_best_m"] != 0.0  # holding on to the navigator's layline is another race

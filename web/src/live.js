@@ -1,6 +1,7 @@
 // Live mode (layline play): the page follows a race sailed in the server, over a WebSocket.
 // The server sends records, events, prompts and decisions; the page sends the sailor's answers and
-// orders (T tack, G gybe, arrows head up / bear away, A back to the crew, space pause, 1-5 speed).
+// orders (T tack, G gybe, L call the layline, R round the mark, arrows head up / bear away, A back to
+// the crew, space pause, 1-5 speed).
 // A prompt is drawn from its message (title, question, one button per option with its keys, a
 // countdown), so a new decision kind needs nothing here.
 import { appendRecords } from './model.js';
@@ -19,6 +20,7 @@ const STYLE = `
 #prompt .bar div { height: 100%; background: #ffd23f; width: 100%; }
 #keys { left: 10px; top: 150px; font-size: 12px; line-height: 1.6; max-width: 230px; }
 #steer { margin-top: 6px; display: flex; gap: 4px; }
+#orders { margin-top: 6px; display: flex; gap: 4px; flex-wrap: wrap; }
 #steer input { width: 56px; }
 #keys kbd { display: inline-block; min-width: 16px; text-align: center; background: #eaf2fa; color: #0b1f33; border-radius: 3px; padding: 0 4px; font: 600 11px ui-monospace, monospace; margin-right: 4px; }
 #decision-log { left: 10px; bottom: 152px; max-height: 190px; overflow-y: auto; font-size: 12px; min-width: 230px; }
@@ -70,6 +72,8 @@ export function startLive(ctx) {
   const keys = el('div', { id: 'keys', class: 'panel' }, document.body);
   keys.innerHTML = `<b>You sail ${live.boat}</b><br>`
     + '<kbd>T</kbd>tack <kbd>G</kbd>gybe<br><kbd>←</kbd>bear away <kbd>→</kbd>head up (5°)<br>'
+    + '<kbd>L</kbd>layline: tack for the mark, the crew rounds it<br>'
+    + '<kbd>R</kbd>round the mark (within its zone)<br>'
     + '<kbd>A</kbd>back to the crew<br><kbd>Space</kbd>pause <kbd>1</kbd>–<kbd>5</kbd>speed 1–16×<br>'
     + '<span id="keys-prompt"></span>';
   // steer to a typed target: the TWA or AWA on the tack she is on (degrees off the wind), or a heading
@@ -92,6 +96,14 @@ export function startLive(ctx) {
     send({ type: 'command', order: steerKind.value, deg });
     steerDeg.blur();
   });
+  // the orders a click gives too (the keys above)
+  const orders = el('div', { id: 'orders' }, keys);
+  for (const [order, label, key] of [['tack', 'tack', 'T'], ['gybe', 'gybe', 'G'], ['layline', 'layline', 'L'],
+    ['round', 'round', 'R'], ['auto', 'crew', 'A']]) {
+    const b = el('button', { id: `order-${order}`, type: 'button', title: `${label} [${key}]` }, orders,
+      `${label} [${key}]`);
+    b.addEventListener('click', () => { send({ type: 'command', order }); b.blur(); });
+  }
   const log = decisionLog(model, live.boat);
   const box = el('div', { id: 'prompt', class: 'panel', role: 'dialog' }, document.body);
 
@@ -255,6 +267,7 @@ export function startLive(ctx) {
   window.addEventListener('keydown', (ev) => {
     const tag = ev.target && ev.target.tagName;
     if (tag === 'INPUT' || tag === 'SELECT') return;
+    if (ev.ctrlKey || ev.metaKey || ev.altKey) return;  // the browser's own (Ctrl+R reloads, Ctrl+L ...)
     const k = ev.key.length === 1 ? ev.key.toUpperCase() : ev.key;
     if (L.prompt) {
       const o = (L.prompt.options || []).find((opt) => (opt.keys || []).includes(k));
@@ -267,6 +280,8 @@ export function startLive(ctx) {
     } else if (k === 'T') send({ type: 'command', order: 'tack' });
     else if (k === 'G') send({ type: 'command', order: 'gybe' });
     else if (k === 'A') send({ type: 'command', order: 'auto' });
+    else if (k === 'L') send({ type: 'command', order: 'layline' });
+    else if (k === 'R') send({ type: 'command', order: 'round' });
     else if (k === 'ArrowLeft') { ev.preventDefault(); send({ type: 'command', order: 'down', deg: STEP_DEG }); }
     else if (k === 'ArrowRight') { ev.preventDefault(); send({ type: 'command', order: 'up', deg: STEP_DEG }); }
     else if (k >= '1' && k <= '5') send({ type: 'speed', value: SPEEDS[Number(k) - 1] });

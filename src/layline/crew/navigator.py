@@ -39,9 +39,13 @@ from layline.crew.approach import (
 from layline.crew.helmsman import FIXED_AWA, FIXED_HEADING, FIXED_TWA, HS_MANOEUVRE
 from layline.crew.keepclear import AVOID_HOLD, keep_clear_choice, rules_step, steer_clear
 from layline.crew.navstate import (
+    AUTO_TO_MARK,
     LEG_BEAT,
     LEG_REACH,
     LEG_RUN,
+    MANUAL_OFF,
+    MANUAL_SAILOR,
+    MANUAL_TO_MARK,
     NS_AVOID,
     NS_AVOID_OTHER,
     NS_DECISION,
@@ -181,7 +185,25 @@ def nav_step(ns, np_, hs, obs, course, target_wp, dt, ev):
     to log: ev[0:2] = (kind, value) of a shift, layline or recovery, ev[2:4] = (EV_TACK or EV_GYBE, why)
     of a manoeuvre begun (-1 when none). Returns the decision code a Python policy must answer
     (DEC_NONE when the compiled rules decided).
+
+    A boat the sailor sent to the mark (``NS_MANUAL`` MANUAL_TO_MARK or AUTO_TO_MARK: her "layline" or
+    "round", ``race.Runner.command``) is sailed by the rules to the next mark and round it; at the tick
+    the leg changes (the new leg's mode and target set) it goes back to the sailor (MANUAL_SAILOR) or to
+    the navigator (MANUAL_OFF).
     """
+    to_mark = ns[NS_MANUAL] == MANUAL_TO_MARK or ns[NS_MANUAL] == AUTO_TO_MARK
+    leg0 = ns[NS_LEG]
+    dec = _tick(ns, np_, hs, obs, course, target_wp, dt, ev, to_mark)
+    if to_mark and leg0 >= 0.0 and ns[NS_LEG] != leg0:  # rounded: the sailor's again, or the navigator's
+        ns[NS_MANUAL] = MANUAL_SAILOR if ns[NS_MANUAL] == MANUAL_TO_MARK else MANUAL_OFF
+    return dec
+
+
+@njit(cache=True, error_model="numpy")
+def _tick(ns, np_, hs, obs, course, target_wp, dt, ev, to_mark):
+    """``nav_step``'s tick. ``to_mark``: the sailor sent the boat to the mark: the rules lay it and round
+    it without asking a policy and without a tack of their own choice (a header, the corridor, dirty air):
+    she said the mark is laid from here."""
     ev[0] = -1.0
     ev[1] = 0.0
     ev[2] = -1.0
@@ -280,10 +302,11 @@ def nav_step(ns, np_, hs, obs, course, target_wp, dt, ev):
         # a boat is keeping clear of this one (rule 16: hold your course), or a tack now would not pass a
         # neighbour clear (rule 13): no tack or gybe this tick
         can_tack = False
-    if ns[NS_MANUAL] > 0.0:
+    if ns[NS_MANUAL] > 0.0 and not to_mark:
         # a sailor steers (race.Runner.command): the navigator keeps its estimates and the instruments'
         # slots but leaves the mode and the target to her until she hands back ("auto")
         return DEC_NONE
+    ask = np_[P_POLICY] > 0.0 and not to_mark  # a Python policy decides (not on the way to a mark sent to)
 
     if kind == LEG_REACH:
         # steer for a point beside the mark, on the side it is to be left, and never closer to the wind
@@ -351,7 +374,7 @@ def nav_step(ns, np_, hs, obs, course, target_wp, dt, ev):
         ns[NS_MODE] = mode
         ns[NS_TARGET] = s * awa_t
         if s_best != s and can_tack:
-            if np_[P_POLICY] > 0.0:
+            if ask:
                 ns[NS_DECISION] = DEC_LEG
                 return DEC_LEG
             begin_manoeuvre(ns, np_, obs, EV_TACK if kind == LEG_BEAT else EV_GYBE, ev, WHY_LEG)
@@ -395,10 +418,12 @@ def nav_step(ns, np_, hs, obs, course, target_wp, dt, ev):
     if lay:
         ev[0] = EV_LAYLINE
         ev[1] = s
-        if np_[P_POLICY] > 0.0:
+        if ask:
             ns[NS_DECISION] = DEC_LAYLINE
             return DEC_LAYLINE
         return leg_manoeuvre(ns, np_, obs, kind, ev, WHY_LAYLINE)
+    if to_mark:
+        return DEC_NONE  # the sailor's call: no tack of the navigator's own choosing before the mark
     # corridor: do not sail further from the rhumb line than the corridor allows
     if np_[P_CORRIDOR] > 0.0 and kind == LEG_BEAT and dist >= NEAR_MARK:  # near the mark its lays rule
         dx = px - ns[NS_LEG_START_X]

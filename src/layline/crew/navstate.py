@@ -25,6 +25,11 @@ LEG_BEAT, LEG_REACH, LEG_RUN = 0, 1, 2
  NS_AVOID_TARGET, NS_AVOID_UNTIL, NS_AVOID_SIDE) = range(33)
 N_NAV_STATE = 33
 
+# who steers (NS_MANUAL): the navigator; the sailor (race.Runner.command's steering orders); the
+# navigator to the next mark and round it, then the sailor (her "layline" or "round" order); the same,
+# then the navigator (the order given while the navigator had the boat)
+MANUAL_OFF, MANUAL_SAILOR, MANUAL_TO_MARK, AUTO_TO_MARK = 0.0, 1.0, 2.0, 3.0
+
 
 def new_nav_state() -> np.ndarray:
     """A fresh navigator state (initialised from the first observation)."""

@@ -11,9 +11,11 @@ go into one ``race.Runner`` over a wind bank of the known wind and the futures
 
 An order is one of the prompt answers (``debrief.kinds``): "tack", ("delay", s), "ignore", "rule". At a
 prompt it is the answer to the pending decision (``Runner.answer``). For an order the sailor gave
-unasked (no decision pending), "tack" tacks now (gybes on a run), ("delay", s) schedules the tack,
-"ignore" and "rule" leave the navigator to it. A boat the sailor was steering by hand is handed back to
-its navigator at the fork, so every alternative is "this order, then the automatic crew". The crew
+unasked (no decision pending), "tack" tacks now (gybes on a run), "layline" is the sailor's layline
+call again (the tack now, then the navigator lays and rounds the mark without a tack of its own choice:
+``race.Runner.command``), ("delay", s) schedules the tack, "ignore" and "rule" leave the navigator to
+it. A boat the sailor was steering by hand is handed back to its navigator at the fork, so every
+alternative is "this order, then the automatic crew" (after a layline call's rounding too). The crew
 keeps to the order as the live race does (``play.live``): after "ignore" a decision of the same kind
 is held for ``snooze_s``, after ("delay", s) until the delayed tack; every other decision is the
 compiled rule's (the decider's rows keep asking Python, the others do not).
@@ -102,6 +104,8 @@ def _unasked(runner: Runner, i: int, order) -> None:
     obs = runner.state.OBS[i]
     if order in ("tack", "gybe"):
         runner.command(i, "gybe" if obs[O_LEG_KIND] == LEG_RUN else "tack")
+    elif order == "layline":  # the tack (gybe) now, then the navigator to the mark without a tack of its own
+        runner.command(i, "layline")
     elif isinstance(order, tuple) and order[0] == "delay":
         ns[NS_SCHEDULED] = obs[O_T] + float(order[1])
 

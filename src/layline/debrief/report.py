@@ -2,8 +2,8 @@
 
 The seed's closing proposal (§7: "interactive races could be set up and human choices recorded in order
 to provide a feedback on gains and losses due to personal decision-making schemata"), DESIGN §12. For
-each decision of the session with a snapshot (every prompt, answered or timed out, and every tack or
-gybe the sailor ordered unasked), ``debrief_session``
+each decision of the session with a snapshot (every prompt, answered or timed out, and every tack,
+gybe or layline call the sailor ordered unasked), ``debrief_session``
 
 1. sails the alternatives (``debrief.fork``): the sailor's choice, the automatic crew's, and the kind's
    own (``debrief.kinds``: tack now, tack in 60 s, hold), each as "this order, then the automatic crew",
@@ -72,11 +72,14 @@ class DebriefSettings:
 
 
 def _effective(order, pending: int, navp: np.ndarray) -> str:
-    """What an order does at this decision, to sail equal orders once: "tack", "ignore" or "delay:s"."""
+    """What an order does at this decision, to sail equal orders once: "tack", "layline", "ignore" or
+    "delay:s"."""
     if isinstance(order, tuple):
         return f"delay:{float(order[1]):g}"
     if order in ("tack", "gybe"):
         return "tack"
+    if order == "layline":
+        return "layline"  # the tack and no other before the mark: not "tack now" (debrief.fork)
     if order == "rule":
         if pending == DEC_NONE:
             return "ignore"  # unasked: the crew would have done nothing here

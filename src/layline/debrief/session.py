@@ -18,8 +18,9 @@ DESIGN §12. A session holds everything needed to sail its race again and to for
 Every file is written to a temporary name and renamed (``layline.files``), so a server killed at any
 moment leaves files that are whole: the last decision log and snapshots, the last checkpoint of the
 results. ``kind`` is a decision kind (``debrief.kinds``) for a prompt, or "command" for an order the
-sailor gave without being asked (``order``: "tack", "gybe", "auto", [mode, degrees]); ``by`` says who
-chose: "sailor", "timeout" (the kind's default), "script" or "default" (scripted play without an entry).
+sailor gave without being asked (``order``: "tack", "gybe", "auto", "layline", "round", [mode,
+degrees]); ``by`` says who chose: "sailor", "timeout" (the kind's default), "script" or "default"
+(scripted play without an entry).
 """
 
 from __future__ import annotations
@@ -41,6 +42,7 @@ SESSION_FORMAT = "layline-session"
 DECISIONS_FORMAT = "layline-decisions"
 VERSION = 1
 STEERING = ("twa", "awa", "heading", "up", "down")
+ORDERS = ("tack", "gybe", "auto", "layline", "round")
 
 
 def _utc() -> str:
@@ -48,19 +50,19 @@ def _utc() -> str:
 
 
 def command_json(order) -> object:
-    """A sailor's command as JSON: "tack", "gybe", "auto" or [mode, degrees]."""
+    """A sailor's command as JSON: "tack", "gybe", "auto", "layline", "round" or [mode, degrees]."""
     return list(order) if isinstance(order, tuple) else order
 
 
 def command_from_json(value, where: str = "order") -> object:
     """The inverse of ``command_json``; ConfigError naming a value that is not a command."""
-    if value in ("tack", "gybe", "auto"):
+    if isinstance(value, str) and value in ORDERS:
         return value
     if isinstance(value, list) and len(value) == 2 and value[0] in STEERING and isinstance(value[1], int | float) \
             and not isinstance(value[1], bool):
         return (value[0], float(value[1]))
-    raise ConfigError(f"{where} = {value!r}: expected 'tack', 'gybe', 'auto' or [mode, degrees] with mode one of "
-                      f"{', '.join(STEERING)}")
+    raise ConfigError(f"{where} = {value!r}: expected 'tack', 'gybe', 'auto', 'layline', 'round' or [mode, degrees] "
+                      f"with mode one of {', '.join(STEERING)}")
 
 
 def save_state(state: FleetState, path: Path) -> Path:

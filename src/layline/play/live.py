@@ -6,9 +6,9 @@ policy, so the navigator stops it at each decision (header, layline, new leg, di
 added later): the race waits, a ``Prompt`` is opened with the kind's options (``debrief.kinds``) and a
 snapshot of the race, and ``answer`` applies the chosen option's order through ``Runner.answer`` — the
 interface a Python policy uses, so the physics does not know who decided. Between steps the sailor's
-orders (tack, gybe, steer to a TWA, AWA or heading, head up, bear away, hand back) go through
-``Runner.command``. Every answer and order is appended to the session as it happens (with the step,
-and for prompts and tacks the snapshot the debrief forks from).
+orders (tack, gybe, call the layline, round, steer to a TWA, AWA or heading, head up, bear away, hand
+back) go through ``Runner.command``. Every answer and order is appended to the session as it happens
+(with the step, and for prompts, tacks, gybes and layline calls the snapshot the debrief forks from).
 
 Scripted play: with ``script`` (a decision log), an order of the log is given at its step and a prompt
 is answered by the first entry of its kind at or before its step; a prompt the script does not answer
@@ -37,6 +37,8 @@ from layline.kernel.state import FleetState
 from layline.units import KNOT, wrap_pi
 
 log = logging.getLogger(__name__)
+
+DEBRIEFED = ("tack", "gybe", "layline")  # the orders given unasked that the debrief forks (with their snapshot)
 
 
 @dataclass(frozen=True)
@@ -259,7 +261,7 @@ class LiveRace:
             raise ConfigError(f"prompt {self.prompt.id} ({self.prompt.kind}) is open: answer it first")
         if self.done() or self.runner.state.STATUS[self.b] != ST_RACING:
             raise ConfigError(f"boat {self.boat!r} is not racing")
-        snap = self.runner.snapshot() if order in ("tack", "gybe") else None
+        snap = self.runner.snapshot() if order in DEBRIEFED else None
         self.runner.command(self.b, order)
         s = self.runner.state
         entry = {"step": int(s.STEP[self.b]), "t": round(float(s.STEP[self.b]) * self.dt, 3), "boat": self.boat,

@@ -14,6 +14,7 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError
 
+from layline.debrief.session import ORDERS  # the orders without degrees
 from layline.errors import ConfigError
 from layline.inputs import validation_message
 
@@ -42,12 +43,12 @@ class Answer(_Msg):
 
 class Command(_Msg):
     type: Literal["command"]
-    order: Literal["tack", "gybe", "auto", "twa", "awa", "heading", "up", "down"]
+    order: Literal["tack", "gybe", "auto", "layline", "round", "twa", "awa", "heading", "up", "down"]
     deg: float | None = Field(default=None, allow_inf_nan=False)
 
     def to_order(self):
         """The order for ``race.Runner.command``."""
-        if self.order in ("tack", "gybe", "auto"):
+        if self.order in ORDERS:
             if self.deg is not None:
                 raise ConfigError(f"command {self.order}: deg = {self.deg!r}: expected none")
             return self.order
