@@ -222,11 +222,26 @@ def test_call_the_layline_with_l_and_a_rounding_out_of_the_zone_is_named(browser
     assert "Llayline" in keys.replace(" ", "") and "Rround" in keys.replace(" ", "")
     assert page.is_visible("#order-layline") and page.is_visible("#order-round")
     _sail_until(page, "() => replay.getTime() >= 70 && !replay.live.prompt", 120, "the race at 70 s, no prompt")
-    page.keyboard.press("R")  # far from the mark: refused, with the distance and the zone
-    _sail_until(page, "() => replay.live.errors.some(e => e.includes('round'))", 30, "the refusal")
+    # far from the mark: refused, with the distance and the zone (an order given while a prompt is open, or
+    # while the boat is still turning, is refused for that instead: the key is pressed again then)
+    _order_until(page, "R", "() => replay.live.errors.some(e => e.includes('round'))", 60, "the refusal")
     err = page.evaluate("() => replay.live.errors.join(' ')")
     assert "m from mark 1: expected within the zone (3 hull lengths" in err, err
-    page.keyboard.press("L")
-    _sail_until(page, "() => replay.live.decisions.some(d => d.chosen === 'layline')", 30, "the call in the log")
+    _order_until(page, "L", "() => replay.live.decisions.some(d => d.chosen === 'layline')", 60, "the call in the log")
     assert "order: layline (you)" in page.inner_text("#decision-log")
     page.close()
+
+
+def _order_until(page, key, js, timeout_s, what):
+    """Press ``key`` (with no prompt open) until ``js`` holds: the server refuses an order while a prompt is
+    open or the boat is still turning, and the race goes on meanwhile."""
+    t0 = time.monotonic()
+    while not page.evaluate(js):
+        if time.monotonic() - t0 > timeout_s:
+            errors = page.evaluate("() => replay.live.errors.join(' | ')")
+            raise AssertionError(f"timed out waiting for {what}; the page's errors: {errors}")
+        if page.evaluate("() => !!replay.live.prompt"):
+            page.keyboard.press("H")
+        else:
+            page.keyboard.press(key)
+        page.wait_for_timeout(1500)
