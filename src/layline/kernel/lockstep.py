@@ -6,8 +6,11 @@ interaction is computed from the fleet's state at the start of the
 step as a pure function of all boats' states (``interact``): each boat sheds its wake
 (``interaction.wake``), the neighbour grid (``interaction.grid``) finds who can reach whom, and each boat
 gets the disturbance of its wind (a speed factor and a turn) that its sails and instruments feel until
-the next evaluation. Then every boat takes its step S with the one boat body (``kernel.boat.boat_step``),
-in parallel thread blocks for a large fleet; the results do not depend on the number of threads. A boat
+the next evaluation (in the span's parallel region, just before the boat sails: its disturbance depends on
+its own state and the wakes alone). Then every boat takes its step S with the one boat body
+(``kernel.boat.boat_step``), in parallel thread blocks for a large fleet; the results do not depend on the
+number of threads. Every parallel region is a meeting point of the threads, and on a shared host a thread
+held back holds back the fleet: an evaluation opens none of its own. A boat
 that must ask its Python policy stops the fleet at S: the driver answers, and the loop resumes at S with
 the boats that have not yet taken it.
 """
@@ -160,19 +163,19 @@ def _advance_lockstep(fleet, crews, models_t, model_idx, banks_t, wind_idx, cour
     nt = len(models_t)
     nb = Y.shape[0]
     S = LOCK[L_STEP]
+    boxes = np.zeros((nb, 4))
+    active = np.zeros(nb, dtype=np.bool_)
+    grid = build_grid(boxes, active, GROUP, 100.0)  # (typed; replaced at each evaluation of the wakes)
     while S < step_end:
+        felt = False
+        t = S * dt
         if LOCK[L_INTER] != S:
-            t = S * dt
             if shadow and S % shadow_every == 0:
                 gx0, gy0, gcell, nx, ny, start, items, active, boxes = _interact_c(
                     t, Y, C, REC, STATUS, models_t[0], model_idx, banks_t[0], wind_idx, WAKE, WAKE_N, CUR, DIST,
                     GROUP)
                 grid = (gx0, gy0, gcell, nx, ny, start, items)
-                for jj in prange(nt):
-                    j = np.int64(jj)
-                    for r in range(j, nb, nt):
-                        _feel_c(r, t, Y, C, STATUS, models_t[j], model_idx, banks_t[j], wind_idx, WAKE, WAKE_N,
-                                CUR, DIST, GROUP, grid, boxes, active)
+                felt = True  # each boat feels the wakes in the span's parallel region, before it sails
             if rules and S % rules_every == 0:
                 twd = np.zeros(nb)
                 for b in range(nb):
@@ -196,6 +199,11 @@ def _advance_lockstep(fleet, crews, models_t, model_idx, banks_t, wind_idx, cour
             course = courses_t[j]
             work = new_work(Y, C, OBS, REC, HS, TS, NS, navp)
             for b in range(j, nb, nt):
+                if felt:
+                    # its disturbance from the wakes shed at S: a function of its own state and the wakes only,
+                    # neither of which another boat's sailing changes (one parallel region less per evaluation)
+                    _feel_c(b, t, Y, C, STATUS, models, model_idx, bank, wind_idx, WAKE, WAKE_N, CUR, DIST, GROUP,
+                            grid, boxes, active)
                 if STATUS[b] != ST_RACING or PENDING[b] != DEC_NONE or STEP[b] >= s_next:
                     continue
                 dist = (DIST[b, D_FS], DIST[b, D_DB], DIST[b, D_SRC])
