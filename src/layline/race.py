@@ -74,6 +74,7 @@ from layline.events import (
     STATUS_NAMES,
 )
 from layline.interaction.hull import hull_polygon
+from layline.interaction.marks import ZONE_LENGTHS  # Definition Zone: "round" is given within it
 from layline.interaction.rules import RULE_NAMES
 from layline.interaction.spec import Interaction
 from layline.kernel.boat import EVENTS_KEPT, MAX_EVENTS
@@ -159,7 +160,6 @@ def _order_code(order, where: str) -> tuple[int, float]:
                       "'hold' or 'rule'")
 
 
-ZONE_HULL_LENGTHS = 3.0  # the zone round a mark (RRS 2021-2024, Definitions "Zone"): "round" is given within it
 PARALLEL_MIN_BOATS = 16  # fleets at least this large are advanced on all threads
 PRIVATE_COPY_MAX_BYTES = 64 * 2**20  # larger read-only arrays (a big weather grid) are shared by the threads
 
@@ -376,10 +376,10 @@ class Runner:
             w = cm.wp[j]
             pts = ((w[W_AX], w[W_AY]), (w[W_BX], w[W_BY])) if cm.kind[j] == WP_GATE else ((w[W_PX], w[W_PY]),)
             d = min(math.hypot(px - x, py - y) for px, py in pts)
-            zone = ZONE_HULL_LENGTHS * float(self.boats[b].model.loa)
+            zone = ZONE_LENGTHS * float(self.boats[b].model.loa)
             if d > zone:
                 raise ConfigError(f"boat {name!r} round: {d:.0f} m from mark {j}: expected within the zone "
-                                  f"({ZONE_HULL_LENGTHS:g} hull lengths, {zone:.0f} m)")
+                                  f"({ZONE_LENGTHS:g} hull lengths, {zone:.0f} m)")
             ns[NS_SCHEDULED] = -1.0  # a delayed tack she ordered gives way to the rounding
         else:
             kind = int(obs[O_LEG_KIND])

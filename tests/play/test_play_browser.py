@@ -77,15 +77,21 @@ def _wait(page, js, timeout_s=120.0, what=""):
     raise AssertionError(f"timed out waiting for {what or js}")
 
 
+def _live_page(browser, url):
+    """The play server's page, open and connected to the race."""
+    page = browser.new_page(viewport={"width": 1280, "height": 720})
+    page.goto(url)
+    _wait(page, "() => window.replay && replay.ready && replay.live && replay.live.connected", 60, "the live page")
+    return page
+
+
 def _heading(page, i):
     return page.evaluate(f"() => replay.boats[{i}].heading_deg")
 
 
 def test_play_a_header_press_t_see_the_tack_finish_and_read_the_debrief(browser, server):
     url, session = server
-    page = browser.new_page(viewport={"width": 1280, "height": 720})
-    page.goto(url)
-    _wait(page, "() => window.replay && replay.ready && replay.live && replay.live.connected", 60, "the live page")
+    page = _live_page(browser, url)
     me = page.evaluate("() => replay.sailor")
     assert page.evaluate(f"() => replay.boats[{me}].name") == "you"
     assert "T" in page.inner_text("#keys") and "pause" in page.inner_text("#keys")
@@ -193,9 +199,7 @@ def _sail_to(page, t_end, timeout_s=120.0):
 def test_steer_to_a_typed_twa_and_a_bad_value_is_named(browser, server):
     """Issue 18 item 2: steer to a target TWA / heading / AWA typed in the page."""
     url, _ = server
-    page = browser.new_page(viewport={"width": 1280, "height": 720})
-    page.goto(url)
-    _wait(page, "() => window.replay && replay.ready && replay.live && replay.live.connected", 60, "the live page")
+    page = _live_page(browser, url)
     me = page.evaluate("() => replay.sailor")
     # past the first header's prompt, with none open (an order while a prompt is open is refused: answer it first)
     _sail_until(page, "() => replay.getTime() >= 60 && !replay.live.prompt", 120, "the race at 60 s, no prompt")
@@ -215,9 +219,7 @@ def test_steer_to_a_typed_twa_and_a_bad_value_is_named(browser, server):
 def test_call_the_layline_with_l_and_a_rounding_out_of_the_zone_is_named(browser, server):
     """Issue 18 item 2: the keys L (call the layline) and R (round), listed on the page."""
     url, _ = server
-    page = browser.new_page(viewport={"width": 1280, "height": 720})
-    page.goto(url)
-    _wait(page, "() => window.replay && replay.ready && replay.live && replay.live.connected", 60, "the live page")
+    page = _live_page(browser, url)
     keys = page.inner_text("#keys")
     assert "Llayline" in keys.replace(" ", "") and "Rround" in keys.replace(" ", "")
     assert page.is_visible("#order-layline") and page.is_visible("#order-round")
