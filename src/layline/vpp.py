@@ -366,19 +366,34 @@ def _vmg_search(tws, lo, hi, step, sign, m, heel_max, set_mask, out):
 
 
 @njit(cache=True)
-def _vmg_pair(k, tws_arr, m, heel_max, set_mask, up, down):
+def _vmg_pair(k, tws_arr, m, heel_max, beat_mask, run_mask, up, down):
     i = k // 2
     if k % 2 == 0:
-        _vmg_search(tws_arr[i], 25.0 * DEG, 70.0 * DEG, 3.0 * DEG, 1.0, m, heel_max, set_mask, up[i])
+        _vmg_search(tws_arr[i], 25.0 * DEG, 70.0 * DEG, 3.0 * DEG, 1.0, m, heel_max, beat_mask, up[i])
     else:
-        _vmg_search(tws_arr[i], 110.0 * DEG, 180.0 * DEG, 5.0 * DEG, -1.0, m, heel_max, set_mask, down[i])
+        _vmg_search(tws_arr[i], 110.0 * DEG, 180.0 * DEG, 5.0 * DEG, -1.0, m, heel_max, run_mask, down[i])
 
 
 @njit(cache=True, parallel=True)
-def solve_vmg(tws_arr, m, heel_max, set_mask, up, down):
+def solve_vmg(tws_arr, m, heel_max, beat_mask, run_mask, up, down):
     """Best upwind and downwind VMG points per TWS: up/down[n_tws, 9] (solution, set, TWA)."""
     for k in prange(2 * tws_arr.shape[0]):
-        _vmg_pair(k, tws_arr, m, heel_max, set_mask, up, down)
+        _vmg_pair(k, tws_arr, m, heel_max, beat_mask, run_mask, up, down)
+
+
+def beat_sets(mask: np.ndarray) -> np.ndarray:
+    """The sail sets the beat is searched with: the upwind set (0, main + jib) when it is allowed, else
+    the allowed ones. A boat beats with its upwind sails, not a spinnaker, gennaker or code zero: the ORC
+    rig model has an upwind configuration (main + headsail, physics.md §6.3) apart from the downwind one,
+    and the spinnaker tables (§6.2) start at 28° of AWA with no lift. A kite solved close-hauled finds no
+    equilibrium within the trim search and its Newton solves use their whole iteration budget: on the
+    YD-41's 7-wind polar the kites made the beat search 13 times as long and never won a point (the
+    polars, golden digests and shipped target tables are the same to the bit without them)."""
+    beat = np.zeros_like(mask)
+    if mask[0]:
+        beat[0] = True
+        return beat
+    return mask.copy()
 
 
 @dataclass(frozen=True)
@@ -448,16 +463,17 @@ def polar(
         if unknown:
             raise ConfigError(f"sail_sets = {unknown}: expected names among {names}")
         mask[:] = [n in sail_sets for n in names]
+    beat_mask = beat_sets(mask)
     res = np.zeros((tws.size, twa.size, 8))
     up = np.zeros((tws.size, 9))
     down = np.zeros((tws.size, 9))
     if tws.size > 1:  # threads over TWS; a single TWS (the race builder's case) skips the threaded compile
         solve_grid(tws, twa, model, hmax, mask, res)
-        solve_vmg(tws, model, hmax, mask, up, down)
+        solve_vmg(tws, model, hmax, beat_mask, mask, up, down)
     else:
         _solve_row(tws[0], twa, model, hmax, mask, res[0])
-        _vmg_pair(0, tws, model, hmax, mask, up, down)
-        _vmg_pair(1, tws, model, hmax, mask, up, down)
+        _vmg_pair(0, tws, model, hmax, beat_mask, mask, up, down)
+        _vmg_pair(1, tws, model, hmax, beat_mask, mask, up, down)
     speed, leeway = _unpack(res)
     us, _ = _unpack(up)
     ds, _ = _unpack(down)
