@@ -113,11 +113,12 @@ def _stop_steering_clear(ns):
 
 
 @njit(cache=True, error_model="numpy")
-def rules_step(ns, np_, obs, kind, can_tack, manoeuvring, ev):
+def rules_step(ns, np_, obs, kind, can_tack, manoeuvring, turning, ev):
     """The racing rules in the navigator's tick (docs/crew.md, keeping clear): penalty turns owed, rule 14,
     keeping clear of the boat the kernel names (``O_GW_*``). Returns (handled, decision): ``handled``
     when the rules steer the boat this tick (the leg logic is skipped), ``decision`` a code for a Python
-    policy ("crossing")."""
+    policy ("crossing"). ``manoeuvring``: a tack or gybe not yet over (the boat may still be getting back
+    to speed); ``turning``: the helmsman is still turning her through it."""
     t = obs[O_T]
     hdg = obs[O_HEADING]
     # penalty turns (rule 44.2): once well clear of other boats, turns in one direction until done. A boat
@@ -232,7 +233,10 @@ def rules_step(ns, np_, obs, kind, can_tack, manoeuvring, ev):
         if conflict and ns[NS_AVOID_OTHER] == other:
             return False, DEC_NONE  # her crew holds on (the policy's answer)
         ns[NS_AVOID] = AVOID_NONE
-    if not conflict or manoeuvring:
+    if not conflict or turning:
+        # a crew keeps clear as soon as she is round, not once back to speed: in a fleet's dirty air a boat
+        # can take up to RECOVERY_MAX_S to get back to her speed before the tack, and one that waited for it
+        # sailed into the crossings her new tack led her to (5 of 11 rule-10 breaches of a 20-boat start)
         return False, DEC_NONE
     if np_[P_POLICY] > 0.0:
         ns[NS_DECISION] = DEC_CROSSING
