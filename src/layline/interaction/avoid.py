@@ -13,6 +13,9 @@ import math
 from numba import njit
 
 TURN_STEP = 2.0 * math.pi / 180.0  # the turns a crew considers, in steps of this [rad]
+# how fast a crew's heading comes round when she turns to keep clear: the helmsman's default turn_rate
+# (crew.helmsman.HelmSettings.turn_rate_deg_s, 6 deg/s) [rad/s]
+TURN_RATE = 6.0 * math.pi / 180.0
 
 
 @njit(cache=True, error_model="numpy")
@@ -37,23 +40,48 @@ def astern_of(px, py, ox, oy, ohdg):
 
 
 @njit(cache=True, error_model="numpy")
+def turned_approach(x, y, speed, hdg, turn, ox, oy, ovx, ovy, horizon):
+    """The closest approach (time [s], distance [m], and our and the other's positions then) within
+    ``horizon`` when we turn by ``turn`` [rad] (+ clockwise) at ``TURN_RATE`` and then hold the new heading at
+    our speed, the other boat holding its course and speed. The turn takes |turn| / TURN_RATE, along an arc
+    whose chord is taken as one straight leg (heading hdg + turn/2, length speed * tau * sinc(turn/2)): a
+    crew that judged a big bear-away as if it were made at once found herself closer than she thought, or
+    sailing onto a boat to leeward she meant to pass astern of."""
+    tau = min(abs(turn) / TURN_RATE, horizon)
+    half = 0.5 * turn
+    chord = speed * (math.sin(half) / half if abs(half) > 1e-9 else 1.0)
+    cx = chord * math.sin(hdg + half)  # the mean velocity over the turn
+    cy = chord * math.cos(hdg + half)
+    t1, d1 = closest_approach(ox - x, oy - y, ovx - cx, ovy - cy, tau)
+    # after the turn, from where both boats are then
+    x2 = x + cx * tau
+    y2 = y + cy * tau
+    ox2 = ox + ovx * tau
+    oy2 = oy + ovy * tau
+    vx = speed * math.sin(hdg + turn)
+    vy = speed * math.cos(hdg + turn)
+    t2, d2 = closest_approach(ox2 - x2, oy2 - y2, ovx - vx, ovy - vy, horizon - tau)
+    if tau > 0.0 and d1 < d2:
+        return t1, d1, x + cx * t1, y + cy * t1, ox + ovx * t1, oy + ovy * t1
+    return tau + t2, d2, x2 + vx * t2, y2 + vy * t2, ox2 + ovx * t2, oy2 + ovy * t2
+
+
+@njit(cache=True, error_model="numpy")
 def turn_to_clear(x, y, speed, hdg, ox, oy, ovx, ovy, ohdg, margin, horizon, direction, max_turn, astern):
     """The least turn [rad] (>= 0) toward ``direction`` (+1 clockwise, -1 anticlockwise) after which,
-    at our speed on the new heading and the other boat holding its course and speed, the closest approach
-    within ``horizon`` is at least ``margin`` [m]; with ``astern``, also passing astern of the other (its
-    position at our closest approach ahead of ours along its heading). NaN if no turn up to ``max_turn``
-    does. 0 when the present heading already does."""
+    turning at ``TURN_RATE`` and then at our speed on the new heading, the other boat holding its course
+    and speed, the closest approach within ``horizon`` is at least ``margin`` [m]; with ``astern``, also
+    passing astern of the other (its position at our closest approach ahead of ours along its heading).
+    NaN if no turn up to ``max_turn`` does. 0 when the present heading already does."""
     n = int(max_turn / TURN_STEP) + 1
     for i in range(n):
-        h = hdg + direction * i * TURN_STEP
-        vx = speed * math.sin(h)
-        vy = speed * math.cos(h)
-        t, d = closest_approach(ox - x, oy - y, ovx - vx, ovy - vy, horizon)
+        _, d, px, py, qx, qy = turned_approach(x, y, speed, hdg, direction * i * TURN_STEP, ox, oy, ovx, ovy,
+                                               horizon)
         if d < margin:
             continue
         if astern:
             # at the closest approach: are we behind the other boat, along its heading?
-            if astern_of(x + vx * t, y + vy * t, ox + ovx * t, oy + ovy * t, ohdg) > 0.0:
+            if astern_of(px, py, qx, qy, ohdg) > 0.0:
                 continue
         return i * TURN_STEP
     return math.nan
@@ -62,14 +90,13 @@ def turn_to_clear(x, y, speed, hdg, ox, oy, ovx, ovy, ohdg, margin, horizon, dir
 @njit(cache=True, error_model="numpy")
 def best_turn(x, y, speed, hdg, ox, oy, ovx, ovy, horizon, max_turn):
     """The turn [rad] (+ clockwise) within +-``max_turn`` that keeps the two boats furthest apart at their
-    closest approach within ``horizon``, when no turn clears them by the margin (``turn_to_clear`` NaN both
-    ways): the best a crew can do."""
+    closest approach within ``horizon`` (turning at ``TURN_RATE``), when no turn clears them by the margin
+    (``turn_to_clear`` NaN both ways): the best a crew can do."""
     n = int(max_turn / TURN_STEP)
     best = 0.0
     best_d = -1.0
     for i in range(-n, n + 1):
-        h = hdg + i * TURN_STEP
-        _, d = closest_approach(ox - x, oy - y, ovx - speed * math.sin(h), ovy - speed * math.cos(h), horizon)
+        _, d, _, _, _, _ = turned_approach(x, y, speed, hdg, i * TURN_STEP, ox, oy, ovx, ovy, horizon)
         if d > best_d + 1e-9 or (abs(d - best_d) <= 1e-9 and abs(i * TURN_STEP) < abs(best)):
             best_d = d
             best = i * TURN_STEP
