@@ -113,12 +113,12 @@ def _stop_steering_clear(ns):
 
 
 @njit(cache=True, error_model="numpy")
-def rules_step(ns, np_, obs, kind, can_tack, manoeuvring, turning, ev):
+def rules_step(ns, np_, obs, kind, can_tack, manoeuvring, ev):
     """The racing rules in the navigator's tick (docs/crew.md, keeping clear): penalty turns owed, rule 14,
     keeping clear of the boat the kernel names (``O_GW_*``). Returns (handled, decision): ``handled``
     when the rules steer the boat this tick (the leg logic is skipped), ``decision`` a code for a Python
-    policy ("crossing"). ``manoeuvring``: a tack or gybe not yet over (the boat may still be getting back
-    to speed); ``turning``: the helmsman is still turning her through it."""
+    policy ("crossing"). ``manoeuvring``: a tack or gybe not yet over (the boat may still be turning or
+    getting back to speed)."""
     t = obs[O_T]
     hdg = obs[O_HEADING]
     # penalty turns (rule 44.2): once well clear of other boats, turns in one direction until done. A boat
@@ -233,11 +233,14 @@ def rules_step(ns, np_, obs, kind, can_tack, manoeuvring, turning, ev):
         if conflict and ns[NS_AVOID_OTHER] == other:
             return False, DEC_NONE  # her crew holds on (the policy's answer)
         ns[NS_AVOID] = AVOID_NONE
-    if not conflict or turning:
-        # a crew keeps clear as soon as she is round, not once back to speed: in a fleet's dirty air a boat
-        # can take up to RECOVERY_MAX_S to get back to her speed before the tack, and one that waited for it
-        # sailed into the crossings her new tack led her to (5 of 11 rule-10 breaches of a 20-boat start)
+    if not conflict:
         return False, DEC_NONE
+    # a crew keeps clear in the middle of a tack or gybe too (a tack cannot be chosen then: she steers round
+    # on the tack she is on, which may call the tack off), and while getting back to speed after it. Crews
+    # that waited until the manoeuvre was over (back to speed, in a fleet's dirty air up to RECOVERY_MAX_S)
+    # sailed into the crossings their new tack led them to. Six 20-boat starts: 155 incidents against 80
+    # (before the turn-rate prediction of interaction.avoid); with it, 127 when crews waited only until the
+    # helmsman was round, against 38
     if np_[P_POLICY] > 0.0:
         ns[NS_DECISION] = DEC_CROSSING
         ns[NS_AVOID_OTHER] = other

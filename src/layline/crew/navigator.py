@@ -293,7 +293,7 @@ def _tick(ns, np_, hs, obs, course, target_wp, dt, ev, to_mark):
         manoeuvring = False
     can_tack = (not manoeuvring) and (t - ns[NS_LAST_TACK] >= np_[P_MIN_TACK])
     # the racing rules, when boats meet under them: penalty turns, rule 14, keeping clear (docs/crew.md)
-    handled, dec = rules_step(ns, np_, obs, kind, can_tack, manoeuvring, manoeuvring and hs[HS_MANOEUVRE] > 0.0, ev)
+    handled, dec = rules_step(ns, np_, obs, kind, can_tack, manoeuvring, ev)
     if dec != DEC_NONE:
         return dec
     if handled:
