@@ -12,7 +12,8 @@ interpreter given by ``--peer-python``, the environment variable ``PYTHON_VPP_PY
 ``/work/venvs/python-vpp/bin/python`` when it exists; without one the JSON says so (``python_vpp_s: null``).
 
 Prints one JSON object as its LAST line: ``polar35_layline_s``, ``polar35_python_vpp_s``,
-``polar35_speedup`` (python-vpp's time / layline's; issue 15 item 11 asks for at least 5) and the versions.
+``polar35_speedup`` (python-vpp's time / layline's; issue 15 item 11 asks for at least 5),
+``polar35_speedup_median_of_pairs`` (the two run in turn, the median of each pair's ratio) and the versions.
 """
 
 from __future__ import annotations
@@ -48,13 +49,14 @@ vpp.write_csv(sys.argv[1])
 """
 
 
+def _time(cmd, cwd: Path, env=None) -> float:
+    t0 = time.perf_counter()
+    subprocess.run(cmd, cwd=cwd, env=env, capture_output=True, check=True)
+    return time.perf_counter() - t0
+
+
 def _best(cmd, runs: int, cwd: Path, env=None) -> float:
-    best = float("inf")
-    for _ in range(runs):
-        t0 = time.perf_counter()
-        subprocess.run(cmd, cwd=cwd, env=env, capture_output=True, check=True)
-        best = min(best, time.perf_counter() - t0)
-    return best
+    return min(_time(cmd, cwd, env) for _ in range(runs))
 
 
 def _peer(arg: str | None) -> Path | None:
@@ -75,8 +77,8 @@ def measure(runs: int, peer: Path | None) -> dict:
         d = Path(tmp)
         cmd = [sys.executable, "-m", "layline", "polar", "yd41", "--tws", tws, "--twa", twa, "-o", "yd41.csv"]
         subprocess.run(cmd, cwd=d, capture_output=True, check=True)  # warm the compile cache
-        out["polar35_layline_s"] = round(_best(cmd, runs, d), 3)
         if peer is None:
+            out["polar35_layline_s"] = round(_best(cmd, runs, d), 3)
             out.update(polar35_python_vpp_s=None, polar35_speedup=None,
                        python_vpp="not found: give --peer-python (a venv with `pip install python-vpp`)")
             return out
@@ -85,8 +87,16 @@ def measure(runs: int, peer: Path | None) -> dict:
         ver = subprocess.run([str(peer), "-c", "import importlib.metadata as m; print(m.version('python-vpp'))"],
                              capture_output=True, text=True, env=env)
         out["python_vpp_version"] = ver.stdout.strip() or "?"
-        out["polar35_python_vpp_s"] = round(_best([str(peer), "peer.py", "pvpp.csv"], runs, d, env), 3)
+        # the two sides in turn, so that a slow spell of a shared host falls on both (each side's best, and
+        # the median of the ratios of the pairs)
+        lay, pvp = [], []
+        for _ in range(runs):
+            lay.append(_time(cmd, d))
+            pvp.append(_time([str(peer), "peer.py", "pvpp.csv"], d, env))
+        out["polar35_layline_s"] = round(min(lay), 3)
+        out["polar35_python_vpp_s"] = round(min(pvp), 3)
         out["polar35_speedup"] = round(out["polar35_python_vpp_s"] / out["polar35_layline_s"], 1)
+        out["polar35_speedup_median_of_pairs"] = round(float(sorted(p / q for p, q in zip(pvp, lay))[runs // 2]), 1)
     return out
 
 
