@@ -223,14 +223,17 @@ def test_call_the_layline_with_l_and_a_rounding_out_of_the_zone_is_named(browser
     keys = page.inner_text("#keys")
     assert "Llayline" in keys.replace(" ", "") and "Rround" in keys.replace(" ", "")
     assert page.is_visible("#order-layline") and page.is_visible("#order-round")
-    _sail_until(page, "() => replay.getTime() >= 70 && !replay.live.prompt", 120, "the race at 70 s, no prompt")
-    # far from the mark: refused, with the distance and the zone (an order given while a prompt is open, or
-    # while the boat is still turning, is refused for that instead: the key is pressed again then)
-    _order_until(page, "R", "() => replay.live.errors.some(e => e.includes('round'))", 60, "the refusal")
+    # the call first, early on the beat: later in this race a shift lets her lay the mark, and the call is then
+    # refused for that ("on a reach the mark is laid already"); on a loaded host the presses below can take
+    # long enough for that (an order given while a prompt is open, or while the boat is still turning, is
+    # refused for that instead: the key is pressed again then)
+    _sail_until(page, "() => replay.getTime() >= 10 && !replay.live.prompt", 120, "the race at 10 s, no prompt")
+    _order_until(page, "L", "() => replay.live.decisions.some(d => d.chosen === 'layline')", 90, "the call in the log")
+    assert "order: layline (you)" in page.inner_text("#decision-log")
+    # far from the mark: refused, with the distance and the zone
+    _order_until(page, "R", "() => replay.live.errors.some(e => e.includes('round'))", 90, "the refusal")
     err = page.evaluate("() => replay.live.errors.join(' ')")
     assert "m from mark 1: expected within the zone (3 hull lengths" in err, err
-    _order_until(page, "L", "() => replay.live.decisions.some(d => d.chosen === 'layline')", 60, "the call in the log")
-    assert "order: layline (you)" in page.inner_text("#decision-log")
     page.close()
 
 
