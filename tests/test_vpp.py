@@ -89,3 +89,12 @@ def test_bad_grids_are_rejected():
         polar(y, np.array([6.0]), np.radians([200.0]))
     with pytest.raises(ConfigError, match="sail_sets"):
         polar(y, np.array([6.0]), np.radians([90.0]), sail_sets=["genoa"])
+
+
+def test_the_beat_is_searched_with_the_upwind_sails_unless_they_are_not_allowed():
+    from layline.vpp import beat_sets
+
+    assert beat_sets(np.array([True, True, True])).tolist() == [True, False, False]  # main + jib only
+    assert beat_sets(np.array([False, True, False])).tolist() == [False, True, False]  # the sets allowed
+    p = polar(load_yacht("yd41"), np.array([5.0]), np.radians([60.0]), sail_sets=["A2"])
+    assert p.sail_sets[int(p.sail_set[0, 0])] == "A2" and p.beat_vmg[0] > 0.0  # a kite-only polar still beats

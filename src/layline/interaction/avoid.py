@@ -14,7 +14,9 @@ from numba import njit
 
 TURN_STEP = 2.0 * math.pi / 180.0  # the turns a crew considers, in steps of this [rad]
 # how fast a crew's heading comes round when she turns to keep clear: the helmsman's default turn_rate
-# (crew.helmsman.HelmSettings.turn_rate_deg_s, 6 deg/s) [rad/s]
+# (crew.helmsman.HelmSettings.turn_rate_deg_s, 6 deg/s) [rad/s]. A copy of that default: this layer sits
+# below crew and cannot read it, and a boat whose helmsman is set to turn faster or slower is still judged
+# at 6 deg/s (each boat's own rate, carried in the navigator's parameters, would be the better source)
 TURN_RATE = 6.0 * math.pi / 180.0
 
 

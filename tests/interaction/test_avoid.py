@@ -1,0 +1,51 @@
+"""Judging a turn to keep clear (interaction.avoid): the turn is made at the helmsman's rate, not at once."""
+
+import math
+
+import numpy as np
+
+from layline.interaction.avoid import TURN_RATE, best_turn, closest_approach, turn_to_clear, turned_approach
+
+DEG = math.pi / 180.0
+
+
+def test_no_turn_is_the_straight_closest_approach():
+    t0, d0 = closest_approach(30.0, 40.0, 0.0, -2.0, 60.0)  # relative to us: we sail north at 4, she at 2
+    t, d, px, py, qx, qy = turned_approach(0.0, 0.0, 4.0, 0.0, 0.0, 30.0, 40.0, 0.0, 2.0, 60.0)
+    assert math.isclose(t, t0) and math.isclose(d, d0)
+    assert math.isclose(px, 0.0) and math.isclose(py, 4.0 * t) and math.isclose(qy, 40.0 + 2.0 * t)
+
+
+def test_after_the_turn_the_boat_is_where_the_arc_ends():
+    """A 90 degree turn at TURN_RATE is a quarter circle of radius r = speed / rate: from north, clockwise,
+    it ends at (r, r) heading east. A still 'boat' on that line 1 km east is met after the turn, on it."""
+    speed = 4.0
+    tau = 90.0 * DEG / TURN_RATE
+    r = speed / TURN_RATE
+    # the other boat far to the east on our new heading's line through the arc's end: closest at its passing
+    t, d, px, py, qx, qy = turned_approach(0.0, 0.0, speed, 0.0, 90.0 * DEG, 1000.0, r, 0.0, 0.0, 600.0)
+    assert t > tau
+    assert math.isclose(py, r, rel_tol=1e-9) and d < 1e-9 and math.isclose(px, 1000.0)
+    assert math.isclose(px - speed * (t - tau), r, rel_tol=1e-9)  # the arc's end, then east at her speed
+
+
+def test_a_big_bear_away_judged_at_the_turn_rate_needs_more_turn_than_one_made_at_once():
+    """A boat 20 m ahead and 10 m to the right crossing right to left: bearing off behind her needs 54
+    degrees when the boat sails on toward her while turning; judged as a turn made at once, 30 looked clear."""
+    x, y, speed, hdg = 0.0, 0.0, 4.0, 0.0
+    ox, oy, ovx, ovy = 10.0, 20.0, -4.0, 0.0
+    margin = 12.0
+
+    def at_once(direction):
+        for i in range(0, 46):
+            h = hdg + direction * i * 2.0 * DEG
+            _, d = closest_approach(ox - x, oy - y, ovx - speed * math.sin(h), ovy - speed * math.cos(h), 60.0)
+            if d >= margin:
+                return i * 2.0 * DEG
+        return math.nan
+
+    rated = turn_to_clear(x, y, speed, hdg, ox, oy, ovx, ovy, -0.5 * math.pi, margin, 60.0, 1.0, 90.0 * DEG, False)
+    assert math.isclose(at_once(1.0), 30.0 * DEG) and math.isclose(rated, 54.0 * DEG)
+    # the best turn when none clears is one of the turns considered, within the range
+    b = best_turn(x, y, speed, hdg, ox, oy, ovx, ovy, 60.0, 60.0 * DEG)
+    assert abs(b) <= 60.0 * DEG + 1e-12 and np.isclose(b / (2.0 * DEG), round(b / (2.0 * DEG)))
