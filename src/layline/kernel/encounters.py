@@ -153,6 +153,9 @@ def encounters(t, Y, OBS, NS, STATUS, navp, models, model_idx, TWD, GROUP, HULL,
     boxes = np.zeros((nb, 4))
     active = np.zeros(nb, dtype=np.bool_)
     vel = np.zeros((nb, 4))  # ground velocity now (east, north) and close-hauled on the other tack after a tack
+    # each boat's length, read once: a model is a named tuple of some 70 fields, and taking one out of the
+    # typed list copies them all (in the pair loop that was most of its time)
+    loa = np.zeros(nb)
     reach = 0.0
     for b in range(nb):
         OBS[b, O_GW_OTHER] = -1.0
@@ -168,7 +171,7 @@ def encounters(t, Y, OBS, NS, STATUS, navp, models, model_idx, TWD, GROUP, HULL,
         OBS[b, O_NEAREST] = math.inf
         if STATUS[b] != ST_RACING:
             continue
-        m = models[model_idx[b]]
+        loa[b] = models[model_idx[b]].loa
         H.place(HULL[b], Y[b, dyn.IX], Y[b, dyn.IY], Y[b, dyn.IPSI], POLY[b])
         # the rules' boat state: tack (the windward side, the boom's side aft of the beam) and tacking
         twa = R.twa_of(Y[b, dyn.IPSI], TWD[b])
@@ -199,7 +202,7 @@ def encounters(t, Y, OBS, NS, STATUS, navp, models, model_idx, TWD, GROUP, HULL,
         RB[b, RB_TARGET] = NS[b, NS_TARGET]
         RB[b, RB_VX] = vx
         RB[b, RB_VY] = vy
-        r = m.loa + navp[b, P_LOOK] * math.sqrt(vx * vx + vy * vy)
+        r = loa[b] + navp[b, P_LOOK] * math.sqrt(vx * vx + vy * vy)
         reach = max(reach, r)
         boxes[b, 0] = Y[b, dyn.IX] - r
         boxes[b, 1] = Y[b, dyn.IY] - r
@@ -246,8 +249,8 @@ def encounters(t, Y, OBS, NS, STATUS, navp, models, model_idx, TWD, GROUP, HULL,
                     if boxes[b, 0] > boxes[a, 2] or boxes[b, 2] < boxes[a, 0] or boxes[b, 1] > boxes[a, 3] \
                             or boxes[b, 3] < boxes[a, 1]:
                         continue
-                    if _near(a, b, Y, OBS, navp, models, model_idx, vel):
-                        _pair(a, b, t, Y, OBS, NS, navp, models, model_idx, TWD, POLY, RB, REL, INC, INC_N,
+                    if _near(a, b, Y, OBS, navp, loa, vel):
+                        _pair(a, b, t, Y, OBS, NS, navp, loa, TWD, POLY, RB, REL, INC, INC_N,
                               (penalty_deg, period), log, course, TG, vel)
 
 
@@ -260,18 +263,18 @@ def _apart(d_now, rvx, rvy, horizon, margin):
 
 
 @njit(cache=True, error_model="numpy")
-def _near(a, b, Y, OBS, navp, models, model_idx, vel):
+def _near(a, b, Y, OBS, navp, loa, vel):
     """The cheap part of a pair, for every pair of neighbours: their gap (``O_NEAREST``), whether a tack now
     would not pass the other clear (``O_TACK_OK``), and whether they can come near each other within the
     look-ahead (then ``_pair`` judges them)."""
-    ma = models[model_idx[a]]
-    mb = models[model_idx[b]]
+    la = loa[a]
+    lb = loa[b]
     xa, ya = Y[a, dyn.IX], Y[a, dyn.IY]
     xb, yb = Y[b, dyn.IX], Y[b, dyn.IY]
-    lmax = max(ma.loa, mb.loa)
-    margin = 0.5 * (ma.loa + mb.loa) + CLEARANCE * lmax  # centre to centre
+    lmax = max(la, lb)
+    margin = 0.5 * (la + lb) + CLEARANCE * lmax  # centre to centre
     d_now = math.sqrt((xb - xa) ** 2 + (yb - ya) ** 2)
-    gap = max(d_now - 0.5 * (ma.loa + mb.loa), 0.0)
+    gap = max(d_now - 0.5 * (la + lb), 0.0)
     OBS[a, O_NEAREST] = min(OBS[a, O_NEAREST], gap)
     OBS[b, O_NEAREST] = min(OBS[b, O_NEAREST], gap)
     # a tack now: the new close-hauled course against the other boat's present one, for each of them
@@ -299,7 +302,7 @@ def _near(a, b, Y, OBS, navp, models, model_idx, vel):
 
 
 @njit(cache=True, error_model="numpy")
-def _pair(a, b, t, Y, OBS, NS, navp, models, model_idx, TWD, POLY, RB, REL, INC, INC_N, cost, log, course, TG,
+def _pair(a, b, t, Y, OBS, NS, navp, loa, TWD, POLY, RB, REL, INC, INC_N, cost, log, course, TG,
           vel):
     """One pair of neighbours that can come near each other (``_near``): conflict for the crews, rules 10–16,
     contact and breaches.
@@ -307,18 +310,18 @@ def _pair(a, b, t, Y, OBS, NS, navp, models, model_idx, TWD, POLY, RB, REL, INC,
     ``cost`` = (penalty degrees, the time to the next evaluation [s]).
     """
     penalty_deg, period = cost
-    ma = models[model_idx[a]]
-    mb = models[model_idx[b]]
+    la = loa[a]
+    lb = loa[b]
     xa, ya = Y[a, dyn.IX], Y[a, dyn.IY]
     xb, yb = Y[b, dyn.IX], Y[b, dyn.IY]
     vax, vay = vel[a, V_X], vel[a, V_Y]
     vbx, vby = vel[b, V_X], vel[b, V_Y]
-    lmax = max(ma.loa, mb.loa)
-    margin = 0.5 * (ma.loa + mb.loa) + CLEARANCE * lmax  # centre to centre
+    lmax = max(la, lb)
+    margin = 0.5 * (la + lb) + CLEARANCE * lmax  # centre to centre
     look = max(navp[a, P_LOOK], navp[b, P_LOOK])
     t_c, d_c = closest_approach(xb - xa, yb - ya, vbx - vax, vby - vay, look)
     k = _slot(REL, a, b, t)
-    room_giver, room_rule = _mark_room(a, b, k, t, Y, POLY, RB, REL, TWD, navp, models, model_idx, course, TG)
+    room_giver, room_rule = _mark_room(a, b, k, t, Y, POLY, RB, REL, TWD, navp, loa, course, TG)
     give, rule = R.right_of_way(POLY[a], Y[a, dyn.IPSI], RB[a, RB_TACK], RB[a, RB_TACKING] > 0.0, POLY[b],
                                 Y[b, dyn.IPSI], RB[b, RB_TACK], RB[b, RB_TACKING] > 0.0, room_giver, room_rule)
     # rule 15: when right of way changes hands, and whether because of the other boat's actions
@@ -387,7 +390,7 @@ def _pair(a, b, t, Y, OBS, NS, navp, models, model_idx, TWD, POLY, RB, REL, INC,
         best = math.nan
         for direction in (1.0, -1.0):
             d = turn_to_clear(Y[r, dyn.IX], Y[r, dyn.IY], sp, cog, Y[g, dyn.IX], Y[g, dyn.IY], vgx, vgy,
-                              Y[g, dyn.IPSI], 0.5 * (ma.loa + mb.loa), R.KC_HORIZON_S, direction, MAX_HEAD_UP, False)
+                              Y[g, dyn.IPSI], 0.5 * (la + lb), R.KC_HORIZON_S, direction, MAX_HEAD_UP, False)
             if math.isfinite(d) and (not math.isfinite(best) or d < abs(best)):
                 best = direction * d
         OBS[r, O_R14] = 1.0
@@ -445,7 +448,7 @@ def _pair_mark(a, b, Y, course, TG):
 
 
 @njit(cache=True, error_model="numpy")
-def _mark_room(a, b, k, t, Y, POLY, RB, REL, TWD, navp, models, model_idx, course, TG):
+def _mark_room(a, b, k, t, Y, POLY, RB, REL, TWD, navp, loa, course, TG):
     """Rule 18 between a and b at the mark they both round next (``interaction.marks``): (the boat that shall
     give mark-room, the rule), or (-1, R_NONE). Keeps the pair's 18.2(a) latch, set when the first of them
     reaches the zone and cleared by 18.2(b) or when rule 18 stops applying. Not applied: 18.2(d), 18.3 and
@@ -455,11 +458,11 @@ def _mark_room(a, b, k, t, Y, POLY, RB, REL, TWD, navp, models, model_idx, cours
         REL[a, k, REL_ML_GIVER] = -1.0
         REL[a, k, REL_ML_MARK] = -1.0
         return -1, R.R_NONE
-    ma = models[model_idx[a]]
-    mb = models[model_idx[b]]
+    la = loa[a]
+    lb = loa[b]
     da = M.mark_distance(POLY[a], cx, cy, MARK_RADIUS_M)
     db = M.mark_distance(POLY[b], cx, cy, MARK_RADIUS_M)
-    zr = M.zone_radius(ma.loa, mb.loa, da, db)
+    zr = M.zone_radius(la, lb, da, db)
     za = M.in_zone(POLY[a], cx, cy, MARK_RADIUS_M, zr)
     zb = M.in_zone(POLY[b], cx, cy, MARK_RADIUS_M, zr)
     opposite = RB[a, RB_TACK] != RB[b, RB_TACK]
