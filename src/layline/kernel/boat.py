@@ -98,10 +98,14 @@ def boat_rhs(t, y, args, dy):
     """
     cmd, bank, k, model, rec0, steady, tws0, twd0, fs, db = args
     if steady:  # (tws0, twd0) is the disturbed wind already
-        dyn.evaluate_inline(y, cmd, tws0, twd0, model, dy, rec0)
+        tws = tws0
+        twd = twd0
     else:
         tws, twd = sample(bank, k, t, y[dyn.IX], y[dyn.IY])
-        dyn.evaluate_inline(y, cmd, tws * fs, twd + db, model, dy, rec0)
+        tws = tws * fs
+        twd = twd + db
+    # one call site: the force model is inlined once (twice, it doubled the compile time of ``rk4_boat``)
+    dyn.evaluate_inline(y, cmd, tws, twd, model, dy, rec0)
 
 
 @njit(cache=True, error_model="numpy")
