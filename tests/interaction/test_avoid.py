@@ -1,29 +1,37 @@
-"""Judging a turn to keep clear (interaction.avoid): the turn is made at the helmsman's rate, not at once."""
+"""Judging a turn to keep clear (interaction.avoid): the turn is made at the helmsman's rate, not at once, and at
+each boat's own helmsman's rate (the navigator's parameters carry it)."""
 
 import math
 
 import numpy as np
+import pytest
 
-from layline.interaction.avoid import TURN_RATE, best_turn, closest_approach, turn_to_clear, turned_approach
+from layline import scenario
+from layline.crew.strategy import P_TURN_RATE
+from layline.interaction.avoid import best_turn, closest_approach, turn_to_clear, turned_approach
 
 DEG = math.pi / 180.0
+TURN_RATE = 6.0 * DEG  # the helmsman's default turn rate (crew.helmsman.HelmSettings.turn_rate_deg_s)
 
 
 def test_no_turn_is_the_straight_closest_approach():
     t0, d0 = closest_approach(30.0, 40.0, 0.0, -2.0, 60.0)  # relative to us: we sail north at 4, she at 2
-    t, d, px, py, qx, qy = turned_approach(0.0, 0.0, 4.0, 0.0, 0.0, 30.0, 40.0, 0.0, 2.0, 60.0)
+    t, d, px, py, qx, qy = turned_approach(0.0, 0.0, 4.0, 0.0, 0.0, 30.0, 40.0, 0.0, 2.0, 60.0, TURN_RATE)
     assert math.isclose(t, t0) and math.isclose(d, d0)
     assert math.isclose(px, 0.0) and math.isclose(py, 4.0 * t) and math.isclose(qy, 40.0 + 2.0 * t)
 
 
-def test_after_the_turn_the_boat_is_where_the_arc_ends():
-    """A 90 degree turn at TURN_RATE is a quarter circle of radius r = speed / rate: from north, clockwise,
-    it ends at (r, r) heading east. A still 'boat' on that line 1 km east is met after the turn, on it."""
+@pytest.mark.parametrize("rate_deg_s", [3.0, 6.0, 12.0])
+def test_after_the_turn_the_boat_is_where_the_arc_ends(rate_deg_s):
+    """A 90 degree turn at the helmsman's rate is a quarter circle of radius r = speed / rate: from north,
+    clockwise, it ends at (r, r) heading east. A still 'boat' on that line 1 km east is met after the turn, on
+    it."""
     speed = 4.0
-    tau = 90.0 * DEG / TURN_RATE
-    r = speed / TURN_RATE
+    rate = rate_deg_s * DEG
+    tau = 90.0 * DEG / rate
+    r = speed / rate
     # the other boat far to the east on our new heading's line through the arc's end: closest at its passing
-    t, d, px, py, qx, qy = turned_approach(0.0, 0.0, speed, 0.0, 90.0 * DEG, 1000.0, r, 0.0, 0.0, 600.0)
+    t, d, px, py, qx, qy = turned_approach(0.0, 0.0, speed, 0.0, 90.0 * DEG, 1000.0, r, 0.0, 0.0, 600.0, rate)
     assert t > tau
     assert math.isclose(py, r, rel_tol=1e-9) and d < 1e-9 and math.isclose(px, 1000.0)
     assert math.isclose(px - speed * (t - tau), r, rel_tol=1e-9)  # the arc's end, then east at her speed
@@ -44,8 +52,27 @@ def test_a_big_bear_away_judged_at_the_turn_rate_needs_more_turn_than_one_made_a
                 return i * 2.0 * DEG
         return math.nan
 
-    rated = turn_to_clear(x, y, speed, hdg, ox, oy, ovx, ovy, -0.5 * math.pi, margin, 60.0, 1.0, 90.0 * DEG, False)
-    assert math.isclose(at_once(1.0), 30.0 * DEG) and math.isclose(rated, 54.0 * DEG)
+    def rated(rate):
+        return turn_to_clear(x, y, speed, hdg, ox, oy, ovx, ovy, -0.5 * math.pi, margin, 60.0, 1.0, 90.0 * DEG, False,
+                             rate)
+
+    assert math.isclose(at_once(1.0), 30.0 * DEG) and math.isclose(rated(TURN_RATE), 54.0 * DEG)
+    # a helmsman who turns the boat in an instant (600 deg/s) is the turn made at once
+    assert math.isclose(rated(600.0 * DEG), at_once(1.0))
     # the best turn when none clears is one of the turns considered, within the range
-    b = best_turn(x, y, speed, hdg, ox, oy, ovx, ovy, 60.0, 60.0 * DEG)
+    b = best_turn(x, y, speed, hdg, ox, oy, ovx, ovy, 60.0, 60.0 * DEG, TURN_RATE)
     assert abs(b) <= 60.0 * DEG + 1e-12 and np.isclose(b / (2.0 * DEG), round(b / (2.0 * DEG)))
+
+
+def test_each_boat_is_judged_at_her_own_helmsman_s_turn_rate():
+    """The scenario puts each boat's helmsman's turn rate into her navigator's parameters, which the race
+    kernel passes to the judgement of her turns (kernel.encounters)."""
+    d = {"name": "rates", "simulation": {"duration_s": 60.0},
+         "wind": {"tws_ms": 5.0, "twd_deg": 0.0}, "course": {"kind": "upwind_beat", "leg_nm": 0.3},
+         "boats": [{"name": "quick", "yacht": "yd41", "helmsman": {"turn_rate_deg_s": 10.0}},
+                   {"name": "default", "yacht": "yd41"}],
+         "interaction": {"rules": True}}
+    race = scenario.build(scenario.scenario_from_dict(d))
+    rates = [b.nav[P_TURN_RATE] for b in race.boats]
+    assert math.isclose(rates[0], 10.0 * DEG) and math.isclose(rates[1], TURN_RATE)
+    assert [b.helm.turn_rate for b in race.boats] == rates

@@ -26,8 +26,8 @@ RESP_RULE, RESP_TACK_NOW, RESP_DELAY, RESP_IGNORE, RESP_DUCK, RESP_HOLD, RESP_KE
 (P_AWA_UP, P_AWA_DOWN, P_TWA_UP, P_TWA_DOWN, P_HEADER, P_REACT, P_MIN_TACK, P_RECOVER, P_OVERSTAND,
  P_TACK_ON_HEADERS, P_CORRIDOR, P_SIDE, P_TWD_TAU, P_OVERRIDE, P_OVERRIDE_T0, P_OVERRIDE_DELAY, P_POLICY,
  P_LEG_MARGIN, P_ROUND_OFFSET, P_UP_AWA, P_TWA_UP_HDG, P_CLEAR_AIR, P_CLEAR_LOSS, P_CLEAR_S, P_KEEP_CLEAR,
- P_LOOK, P_LOA) = range(27)
-N_NAV_PARAMS = 27
+ P_LOOK, P_LOA, P_TURN_RATE) = range(28)
+N_NAV_PARAMS = 28
 KEEP_AUTO, KEEP_DUCK, KEEP_TACK = 0.0, 1.0, 2.0
 
 
@@ -101,8 +101,11 @@ def strategy_settings(data: dict | str | None = None, where: str = "strategy") -
         raise ConfigError(validation_message(exc, where)) from None
 
 
-def build_nav(s: StrategySettings, python_policy: bool = False, loa: float = 12.0) -> np.ndarray:
-    """The navigator's parameter row (float64, N_NAV_PARAMS); ``loa`` [m] sets how wide marks are passed."""
+def build_nav(s: StrategySettings, python_policy: bool = False, loa: float = 12.0,
+              turn_rate: float = 6.0 * DEG) -> np.ndarray:
+    """The navigator's parameter row (float64, N_NAV_PARAMS); ``loa`` [m] sets how wide marks are passed,
+    ``turn_rate`` [rad/s] is her helmsman's (``HelmParams.turn_rate``): the rate at which the race kernel judges
+    the turns that would keep her clear (``interaction.avoid``)."""
     p = np.zeros(N_NAV_PARAMS)
     p[P_AWA_UP] = s.awa_up_deg * DEG
     p[P_AWA_DOWN] = s.awa_down_deg * DEG
@@ -131,4 +134,5 @@ def build_nav(s: StrategySettings, python_policy: bool = False, loa: float = 12.
     p[P_KEEP_CLEAR] = {"auto": KEEP_AUTO, "duck": KEEP_DUCK, "tack": KEEP_TACK}[s.keep_clear]
     p[P_LOOK] = s.look_ahead_s
     p[P_LOA] = loa
+    p[P_TURN_RATE] = turn_rate
     return p

@@ -13,11 +13,6 @@ import math
 from numba import njit
 
 TURN_STEP = 2.0 * math.pi / 180.0  # the turns a crew considers, in steps of this [rad]
-# how fast a crew's heading comes round when she turns to keep clear: the helmsman's default turn_rate
-# (crew.helmsman.HelmSettings.turn_rate_deg_s, 6 deg/s) [rad/s]. A copy of that default: this layer sits
-# below crew and cannot read it, and a boat whose helmsman is set to turn faster or slower is still judged
-# at 6 deg/s (each boat's own rate, carried in the navigator's parameters, would be the better source)
-TURN_RATE = 6.0 * math.pi / 180.0
 
 
 @njit(cache=True, error_model="numpy")
@@ -42,14 +37,15 @@ def astern_of(px, py, ox, oy, ohdg):
 
 
 @njit(cache=True, error_model="numpy")
-def turned_approach(x, y, speed, hdg, turn, ox, oy, ovx, ovy, horizon):
+def turned_approach(x, y, speed, hdg, turn, ox, oy, ovx, ovy, horizon, rate):
     """The closest approach (time [s], distance [m], and our and the other's positions then) within
-    ``horizon`` when we turn by ``turn`` [rad] (+ clockwise) at ``TURN_RATE`` and then hold the new heading at
-    our speed, the other boat holding its course and speed. The turn takes |turn| / TURN_RATE, along an arc
+    ``horizon`` when we turn by ``turn`` [rad] (+ clockwise) at ``rate`` [rad/s] (her helmsman's turn rate, from the
+    navigator's parameters) and then hold the new heading at our speed, the other boat holding its course and
+    speed. The turn takes |turn| / rate, along an arc
     whose chord is taken as one straight leg (heading hdg + turn/2, length speed * tau * sinc(turn/2)): a
     crew that judged a big bear-away as if it were made at once found herself closer than she thought, or
     sailing onto a boat to leeward she meant to pass astern of."""
-    tau = min(abs(turn) / TURN_RATE, horizon)
+    tau = min(abs(turn) / rate, horizon)
     half = 0.5 * turn
     chord = speed * (math.sin(half) / half if abs(half) > 1e-9 else 1.0)
     cx = chord * math.sin(hdg + half)  # the mean velocity over the turn
@@ -69,16 +65,16 @@ def turned_approach(x, y, speed, hdg, turn, ox, oy, ovx, ovy, horizon):
 
 
 @njit(cache=True, error_model="numpy")
-def turn_to_clear(x, y, speed, hdg, ox, oy, ovx, ovy, ohdg, margin, horizon, direction, max_turn, astern):
+def turn_to_clear(x, y, speed, hdg, ox, oy, ovx, ovy, ohdg, margin, horizon, direction, max_turn, astern, rate):
     """The least turn [rad] (>= 0) toward ``direction`` (+1 clockwise, -1 anticlockwise) after which,
-    turning at ``TURN_RATE`` and then at our speed on the new heading, the other boat holding its course
+    turning at ``rate`` and then at our speed on the new heading, the other boat holding its course
     and speed, the closest approach within ``horizon`` is at least ``margin`` [m]; with ``astern``, also
     passing astern of the other (its position at our closest approach ahead of ours along its heading).
     NaN if no turn up to ``max_turn`` does. 0 when the present heading already does."""
     n = int(max_turn / TURN_STEP) + 1
     for i in range(n):
         _, d, px, py, qx, qy = turned_approach(x, y, speed, hdg, direction * i * TURN_STEP, ox, oy, ovx, ovy,
-                                               horizon)
+                                               horizon, rate)
         if d < margin:
             continue
         if astern:
@@ -90,15 +86,15 @@ def turn_to_clear(x, y, speed, hdg, ox, oy, ovx, ovy, ohdg, margin, horizon, dir
 
 
 @njit(cache=True, error_model="numpy")
-def best_turn(x, y, speed, hdg, ox, oy, ovx, ovy, horizon, max_turn):
+def best_turn(x, y, speed, hdg, ox, oy, ovx, ovy, horizon, max_turn, rate):
     """The turn [rad] (+ clockwise) within +-``max_turn`` that keeps the two boats furthest apart at their
-    closest approach within ``horizon`` (turning at ``TURN_RATE``), when no turn clears them by the margin
+    closest approach within ``horizon`` (turning at ``rate``), when no turn clears them by the margin
     (``turn_to_clear`` NaN both ways): the best a crew can do."""
     n = int(max_turn / TURN_STEP)
     best = 0.0
     best_d = -1.0
     for i in range(-n, n + 1):
-        _, d, _, _, _, _ = turned_approach(x, y, speed, hdg, i * TURN_STEP, ox, oy, ovx, ovy, horizon)
+        _, d, _, _, _, _ = turned_approach(x, y, speed, hdg, i * TURN_STEP, ox, oy, ovx, ovy, horizon, rate)
         if d > best_d + 1e-9 or (abs(d - best_d) <= 1e-9 and abs(i * TURN_STEP) < abs(best)):
             best_d = d
             best = i * TURN_STEP

@@ -36,7 +36,7 @@ from layline.crew.observation import (
     O_ROW_BUSY,
     O_TACK_OK,
 )
-from layline.crew.strategy import P_LOOK, P_TWA_UP_HDG
+from layline.crew.strategy import P_LOOK, P_TURN_RATE, P_TWA_UP_HDG
 from layline.events import EV_INCIDENT, ST_RACING
 from layline.interaction import hull as H
 from layline.interaction import marks as M
@@ -363,9 +363,10 @@ def _pair(a, b, t, Y, OBS, NS, navp, loa, TWD, POLY, RB, REL, INC, INC_N, cost, 
             up = twa_g - (navp[g, P_TWA_UP_HDG] - PINCH) if twa_g < 0.5 * math.pi else MAX_HEAD_UP
             # bearing away turns a starboard-tack boat to port (anticlockwise): -tack; heading up, +tack
             down = turn_to_clear(Y[g, dyn.IX], Y[g, dyn.IY], sp, cog, Y[r, dyn.IX], Y[r, dyn.IY], vrx, vry,
-                                 Y[r, dyn.IPSI], margin, navp[g, P_LOOK], -tk, MAX_BEAR_AWAY, True)
+                                 Y[r, dyn.IPSI], margin, navp[g, P_LOOK], -tk, MAX_BEAR_AWAY, True, navp[g, P_TURN_RATE])
             upt = turn_to_clear(Y[g, dyn.IX], Y[g, dyn.IY], sp, cog, Y[r, dyn.IX], Y[r, dyn.IY], vrx, vry,
-                                Y[r, dyn.IPSI], margin, navp[g, P_LOOK], tk, max(up, 0.0), False)
+                                Y[r, dyn.IPSI], margin, navp[g, P_LOOK], tk, max(up, 0.0), False,
+                                navp[g, P_TURN_RATE])
             if first:
                 OBS[g, O_GW_DOWN] = down
                 OBS[g, O_GW_UP] = upt
@@ -380,7 +381,7 @@ def _pair(a, b, t, Y, OBS, NS, navp, loa, TWD, POLY, RB, REL, INC, INC_N, cost, 
                 OBS[g, O_GW_RULE] = rule
             if not (math.isfinite(OBS[g, O_GW_DOWN]) or math.isfinite(OBS[g, O_GW_UP])):
                 OBS[g, O_GW_BEST] = best_turn(Y[g, dyn.IX], Y[g, dyn.IY], sp, cog, Y[r, dyn.IX], Y[r, dyn.IY], vrx,
-                                              vry, navp[g, P_LOOK], MAX_BEAR_AWAY)
+                                              vry, navp[g, P_LOOK], MAX_BEAR_AWAY, navp[g, P_TURN_RATE])
         OBS[r, O_ROW_BUSY] = 1.0
     # rule 14: the right-of-way boat acts once it is clear the other is not keeping clear
     t_kc = R.time_to_contact(POLY[g], vgx, vgy, POLY[r], vrx, vry, R.KC_HORIZON_S, 0.0)
@@ -390,7 +391,8 @@ def _pair(a, b, t, Y, OBS, NS, navp, loa, TWD, POLY, RB, REL, INC, INC_N, cost, 
         best = math.nan
         for direction in (1.0, -1.0):
             d = turn_to_clear(Y[r, dyn.IX], Y[r, dyn.IY], sp, cog, Y[g, dyn.IX], Y[g, dyn.IY], vgx, vgy,
-                              Y[g, dyn.IPSI], 0.5 * (la + lb), R.KC_HORIZON_S, direction, MAX_HEAD_UP, False)
+                              Y[g, dyn.IPSI], 0.5 * (la + lb), R.KC_HORIZON_S, direction, MAX_HEAD_UP, False,
+                              navp[r, P_TURN_RATE])
             if math.isfinite(d) and (not math.isfinite(best) or d < abs(best)):
                 best = direction * d
         OBS[r, O_R14] = 1.0
