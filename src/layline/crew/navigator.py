@@ -177,14 +177,16 @@ def air_loss(fs, db, s, kind, theta):
 
 
 @njit(cache=True, error_model="numpy")
-def nav_step(ns, np_, hs, obs, course, target_wp, dt, ev):
+def nav_step(ns, np_, hs, obs, course, target_wp, dt, ev, rules):
     """One navigator tick. Updates ``ns`` (mode, target, references) and the observation's navigator slots.
 
     ``target_wp`` is the index of the next waypoint (from the course progress the kernel keeps);
     ``hs`` the helmsman's state (read: is it still turning?). ``ev`` (length 4) receives up to two events
     to log: ev[0:2] = (kind, value) of a shift, layline or recovery, ev[2:4] = (EV_TACK or EV_GYBE, why)
     of a manoeuvre begun (-1 when none). Returns the decision code a Python policy must answer
-    (DEC_NONE when the compiled rules decided).
+    (DEC_NONE when the compiled rules decided). ``rules``: True in a fleet whose boats meet (the lockstep
+    kernel: the racing rules' part of the tick, ``keepclear.rules_step``, runs), None for boats that sail
+    alone (that part is not compiled at all).
 
     A boat the sailor sent to the mark (``NS_MANUAL`` MANUAL_TO_MARK or AUTO_TO_MARK: her "layline" or
     "round", ``race.Runner.command``) is sailed by the rules to the next mark and round it; at the tick
@@ -193,14 +195,14 @@ def nav_step(ns, np_, hs, obs, course, target_wp, dt, ev):
     """
     to_mark = ns[NS_MANUAL] == MANUAL_TO_MARK or ns[NS_MANUAL] == AUTO_TO_MARK
     leg0 = ns[NS_LEG]
-    dec = _tick(ns, np_, hs, obs, course, target_wp, dt, ev, to_mark)
+    dec = _tick(ns, np_, hs, obs, course, target_wp, dt, ev, to_mark, rules)
     if to_mark and leg0 >= 0.0 and ns[NS_LEG] != leg0:  # rounded: the sailor's again, or the navigator's
         ns[NS_MANUAL] = MANUAL_SAILOR if ns[NS_MANUAL] == MANUAL_TO_MARK else MANUAL_OFF
     return dec
 
 
 @njit(cache=True, error_model="numpy")
-def _tick(ns, np_, hs, obs, course, target_wp, dt, ev, to_mark):
+def _tick(ns, np_, hs, obs, course, target_wp, dt, ev, to_mark, rules):
     """``nav_step``'s tick. ``to_mark``: the sailor sent the boat to the mark: the rules lay it and round
     it without asking a policy and without a tack of their own choice (a header, the corridor, dirty air):
     she said the mark is laid from here."""
@@ -292,12 +294,15 @@ def _tick(ns, np_, hs, obs, course, target_wp, dt, ev, to_mark):
         ev[0] = EV_RECOVERED
         manoeuvring = False
     can_tack = (not manoeuvring) and (t - ns[NS_LAST_TACK] >= np_[P_MIN_TACK])
-    # the racing rules, when boats meet under them: penalty turns, rule 14, keeping clear (docs/crew.md)
-    handled, dec = rules_step(ns, np_, obs, kind, can_tack, manoeuvring, ev)
-    if dec != DEC_NONE:
-        return dec
-    if handled:
-        return DEC_NONE
+    # the racing rules, when boats meet under them: penalty turns, rule 14, keeping clear (docs/crew.md). A
+    # boat that sails alone passes ``rules = None``: numba prunes this branch at compile time and never
+    # compiles ``rules_step`` for her (on an empty cache the navigator compiled in 6.9 s with it, 4.3 s without)
+    if rules is not None:
+        handled, dec = rules_step(ns, np_, obs, kind, can_tack, manoeuvring, ev)
+        if dec != DEC_NONE:
+            return dec
+        if handled:
+            return DEC_NONE
     if obs[O_ROW_BUSY] > 0.0 or obs[O_TACK_OK] == 0.0:
         # a boat is keeping clear of this one (rule 16: hold your course), or a tack now would not pass a
         # neighbour clear (rule 13): no tack or gybe this tick

@@ -169,8 +169,9 @@ def crew_tick(b, s, dt, helm_every, trim_every, at_helm, at_trim, y, c, obs, rec
               model, bank, k, course, tg, ev_t, ev_kind, ev_val, ev_n, evbuf, nav_skip, air):
     """Observation, navigator, helmsman and trimmer of boat b before step s; returns a pending decision
     and the wind sampled at the boat (undisturbed: the instruments see it with the disturbance
-    ``air = (fs, db, src)``: the disturbance of ``boat_rhs`` and the boat that causes most of it)."""
-    fs, db, src = air
+    ``air = (fs, db, src, rules)``: the disturbance of ``boat_rhs``, the boat that causes most of it, and
+    ``nav_step``'s ``rules``: True among boats that meet, None alone)."""
+    fs, db, src, rules = air
     t = s * dt
     tws, twd = sample(bank, k, t, y[dyn.IX], y[dyn.IY])
     observe(t, y, c, tws * fs, twd + db, model, rec, obs)
@@ -180,7 +181,7 @@ def crew_tick(b, s, dt, helm_every, trim_every, at_helm, at_trim, y, c, obs, rec
     dec = DEC_NONE
     if at_helm:
         if s != nav_skip:  # at a resumed step the decision was just answered
-            dec = nav_step(ns, np_, hs, obs, course, tg, helm_every * dt, evbuf)
+            dec = nav_step(ns, np_, hs, obs, course, tg, helm_every * dt, evbuf, rules)
             if evbuf[0] >= 0.0:
                 log_event(ev_t, ev_kind, ev_val, ev_n, b, t, int(evbuf[0]), evbuf[1])
             if evbuf[2] >= 0.0:
@@ -220,15 +221,15 @@ def boat_step(b, s, at_helm, at_trim, at_rec, y, c, obs, rec, crew, wind, bufs, 
     """Boat b's step s: its crew's tick when due, its record, one RK4 step, failures and course events.
 
     The one body of every fleet loop (``kernel.fleet``, ``kernel.lockstep``). ``crew = (hs, ts, ns, np_, helm,
-    trim, model)``, ``wind = (bank, k, steady, tws0, twd0, fs, db, src)`` (the disturbance and its main
-    source), ``bufs = (work, evbuf, cmd0, rec0)`` (rec0: an empty array, nothing recorded at the stages),
+    trim, model)``, ``wind = (bank, k, steady, tws0, twd0, fs, db, src, rules)`` (the disturbance, its main
+    source and ``nav_step``'s ``rules``), ``bufs = (work, evbuf, cmd0, rec0)`` (rec0: an empty array, nothing recorded at the stages),
     ``clock = (dt, n_steps, helm_every, trim_every, record_every)``, ``log = (ev_t, ev_kind, ev_val, ev_n)``
     (a call of more than 30 arguments is compiled by CPython as a call with *args, which numba cannot
     inline). Returns (outcome, code, s, tg, debt, t_finish): STEPPED (s advanced by one), DECIDING (code:
     the decision a Python policy must answer; s unchanged) or STOPPED (code: the boat's new status).
     """
     hs, ts, ns, np_, helm, trim, model = crew
-    bank, k, steady, tws0, twd0, fs, db, src = wind
+    bank, k, steady, tws0, twd0, fs, db, src, rules = wind
     work, evbuf, cmd0, rec0 = bufs
     dt, n_steps, helm_every, trim_every, record_every = clock
     ev_t, ev_kind, ev_val, ev_n = log
@@ -241,7 +242,7 @@ def boat_step(b, s, at_helm, at_trim, at_rec, y, c, obs, rec, crew, wind, bufs, 
             cmd0[i] = c[FORCE_CMDS[i]]
         dec, tws, twd = crew_tick(b, s, dt, helm_every, trim_every, at_helm, at_trim, y, c, obs, rec, hs, ts, ns,
                                   np_, helm, trim, model, bank, k, course, tg, ev_t, ev_kind, ev_val, ev_n, evbuf,
-                                  nav_skip, (fs, db, src))
+                                  nav_skip, (fs, db, src, rules))
         if dec != DEC_NONE:
             return DECIDING, dec, s, tg, debt, 0.0
         # the observation's derivative is the first RK4 stage's, unless the trimmer changed a command

@@ -49,7 +49,8 @@ def advance_boat(b, Y, C, OBS, REC, HS, TS, NS, helms, trims, navp, models, mode
     and on several threads those counts fight over one cache line (the fleet ran slower on two threads
     than on one). ``clock`` is (dt, step_end, n_steps, helm_every, trim_every, record_every) and ``log``
     the event log (ev_t, ev_kind, ev_val, ev_n); ``dist`` = (speed factor, direction shift, source boat or
-    -1) is the disturbance of the boat's wind held over the span (``interaction.field``); ``work`` the
+    -1, rules) is the disturbance of the boat's wind held over the span (``interaction.field``) and whether
+    the boats meet under the racing rules (True; None for boats alone: ``crew.navigator.nav_step``); ``work`` the
     arrays the rows are copied into (``new_work``). A call of more than 30 arguments is compiled by CPython
     as a call with *args, which numba cannot inline.
     """
@@ -72,7 +73,7 @@ def advance_boat(b, Y, C, OBS, REC, HS, TS, NS, helms, trims, navp, models, mode
     crew = (hs, ts, ns, np_, helms[b], trims[b], model)
     steady = is_steady(bank, k)  # a steady, uniform wind is sampled once (the same value bit for bit)
     tws0, twd0 = sample(bank, k, 0.0, 0.0, 0.0)
-    wind = (bank, k, steady, tws0, twd0, dist[0], dist[1], dist[2])
+    wind = (bank, k, steady, tws0, twd0, dist[0], dist[1], dist[2], dist[3])
     clock1 = (dt, n_steps, helm_every, trim_every, record_every)
     tg = TG[b]
     debt = DEBT[b]
@@ -134,7 +135,7 @@ def advance_fleet(Y, C, OBS, REC, HS, TS, NS, helms, trims, navp, models_t, mode
     nb = Y.shape[0]
     clock = (dt, step_end, n_steps, helm_every, trim_every, record_every)
     log = (ev_t, ev_kind, ev_val, ev_n)
-    alone = (1.0, 0.0, -1.0)  # no other boat disturbs its wind
+    alone = (1.0, 0.0, -1.0, None)  # no other boat disturbs its wind, none it meets under the rules
     for jj in prange(nt):
         j = np.int64(jj)  # prange's index is unsigned; the typed lists take a signed one
         models = models_t[j]
@@ -156,7 +157,7 @@ def advance_serial(Y, C, OBS, REC, HS, TS, NS, helms, trims, navp, models, model
     """``advance_fleet`` on one thread (small fleets: no thread start-up, a cheaper first compile)."""
     clock = (dt, step_end, n_steps, helm_every, trim_every, record_every)
     log = (ev_t, ev_kind, ev_val, ev_n)
-    alone = (1.0, 0.0, -1.0)
+    alone = (1.0, 0.0, -1.0, None)
     work = new_work(Y, C, OBS, REC, HS, TS, NS, navp)
     for b in range(Y.shape[0]):
         if STATUS[b] != ST_RACING or PENDING[b] != DEC_NONE:

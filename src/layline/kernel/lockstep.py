@@ -206,7 +206,7 @@ def _advance_lockstep(fleet, crews, models_t, model_idx, banks_t, wind_idx, cour
                             grid, boxes, active)
                 if STATUS[b] != ST_RACING or PENDING[b] != DEC_NONE or STEP[b] >= s_next:
                     continue
-                dist = (DIST[b, D_FS], DIST[b, D_DB], DIST[b, D_SRC])
+                dist = (DIST[b, D_FS], DIST[b, D_DB], DIST[b, D_SRC], True)  # True: the rules' part of the crew
                 advance_boat(b, Y, C, OBS, REC, HS, TS, NS, helms, trims, navp, models, model_idx, bank,
                              wind_idx, course, TG, DEBT, STATUS, T_FINISH, STEP, PENDING, NAV_SKIP, span, dist,
                              traj, log, work)
