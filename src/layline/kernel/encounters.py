@@ -363,7 +363,8 @@ def _pair(a, b, t, Y, OBS, NS, navp, loa, TWD, POLY, RB, REL, INC, INC_N, cost, 
             up = twa_g - (navp[g, P_TWA_UP_HDG] - PINCH) if twa_g < 0.5 * math.pi else MAX_HEAD_UP
             # bearing away turns a starboard-tack boat to port (anticlockwise): -tack; heading up, +tack
             down = turn_to_clear(Y[g, dyn.IX], Y[g, dyn.IY], sp, cog, Y[r, dyn.IX], Y[r, dyn.IY], vrx, vry,
-                                 Y[r, dyn.IPSI], margin, navp[g, P_LOOK], -tk, MAX_BEAR_AWAY, True, navp[g, P_TURN_RATE])
+                                 Y[r, dyn.IPSI], margin, navp[g, P_LOOK], -tk, MAX_BEAR_AWAY, True,
+                                 navp[g, P_TURN_RATE])
             upt = turn_to_clear(Y[g, dyn.IX], Y[g, dyn.IY], sp, cog, Y[r, dyn.IX], Y[r, dyn.IY], vrx, vry,
                                 Y[r, dyn.IPSI], margin, navp[g, P_LOOK], tk, max(up, 0.0), False,
                                 navp[g, P_TURN_RATE])
