@@ -15,9 +15,10 @@ EV_INCIDENT = 14  # the kernel judged a breach or a contact this boat is at faul
 EV_PENALTY = 15  # the crew begins its penalty turns (value: degrees to turn)
 EV_PENALTY_DONE = 16  # ... and has made them
 EV_KEEP_CLEAR = 17  # the crew acts to keep clear (value: 1 bears away, 2 heads up, 3 tacks, 14 acts under rule 14)
+EV_PENALTY_PAUSED = 18  # the crew breaks off its penalty turns to keep clear (value: degrees turned so far)
 EVENT_NAMES = ("start", "rounding", "tack", "gybe", "layline", "shift", "finish", "capsize", "diverged",
                "out_of_time", "decision", "recovered", "aborted", "dirty_air", "incident", "penalty", "penalty_done",
-               "keep_clear")
+               "keep_clear", "penalty_paused")
 
 # boat status (DESIGN rule 7: a boat that fails is frozen with its status, the others sail on)
 ST_RACING, ST_FINISHED, ST_CAPSIZED, ST_DIVERGED, ST_OUT_OF_TIME = range(5)

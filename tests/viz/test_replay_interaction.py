@@ -98,3 +98,23 @@ def test_bad_incidents_and_penalties_are_named(meeting):
     boats = [dict(data["boats"][0], dtwd_deg=data["boats"][0]["dtwd_deg"][:-1]), *data["boats"][1:]]
     with pytest.raises(ConfigError, match="dtwd_deg"):
         validate_replay_data(dict(data, boats=boats))
+
+
+def test_penalty_turns_broken_off_end_their_span_and_the_turns_taken_up_again_start_one():
+    """A boat's ``penalty`` ... ``penalty_paused`` (broken off to keep clear) ... ``penalty`` ...
+    ``penalty_done``: two spans, the first not done, the second done; another boat's events do not end them."""
+    import xarray as xr
+
+    from layline.viz.replay_interaction import penalty_turns
+
+    # (broken off while already steering clear of the boat: no new keep_clear event marks it)
+    ev = [(0, 10.0, "penalty", 720.0), (1, 12.0, "penalty_paused", 0.0), (0, 15.0, "penalty_paused", 200.0),
+          (0, 30.0, "penalty", 720.0), (0, 50.0, "penalty_done", 0.0)]
+    ds = xr.Dataset({"event_run": ("event", np.zeros(len(ev), dtype=int)),
+                     "event_boat": ("event", np.array([e[0] for e in ev])),
+                     "event_time": ("event", np.array([e[1] for e in ev])),
+                     "event_kind": ("event", np.array([e[2] for e in ev])),
+                     "event_value": ("event", np.array([e[3] for e in ev]))})
+    spans = penalty_turns(ds, 0, ["A", "B"], [100.0, 100.0])
+    assert spans == [{"boat": "A", "t0": 10.0, "t1": 15.0, "deg": 720, "done": False},
+                     {"boat": "A", "t0": 30.0, "t1": 50.0, "deg": 720, "done": True}]

@@ -50,7 +50,7 @@ from layline.crew.observation import (
     O_TWA,
 )
 from layline.crew.strategy import KEEP_AUTO, KEEP_TACK, P_KEEP_CLEAR, P_LOA, P_LOOK, P_POLICY, P_TWA_UP_HDG
-from layline.events import DEC_CROSSING, DEC_NONE, EV_KEEP_CLEAR, EV_PENALTY, EV_PENALTY_DONE
+from layline.events import DEC_CROSSING, DEC_NONE, EV_KEEP_CLEAR, EV_PENALTY, EV_PENALTY_DONE, EV_PENALTY_PAUSED
 from layline.units import DEG, sign, wrap_pi
 
 AVOID_AFTER_S = 3.0  # a crew steering round a boat holds that course this long past the closest approach [s]
@@ -130,6 +130,8 @@ def rules_step(ns, np_, obs, kind, can_tack, manoeuvring, ev):
     if turning and obs[O_GW_OTHER] >= 0.0 and obs[O_GW_T] <= PEN_BREAK_S:
         ns[NS_PEN_DIR] *= 2.0
         turning = False
+        ev[4] = EV_PENALTY_PAUSED  # the tick's third slot (``navigator.nav_step``): a keep-clear event follows
+        ev[5] = ns[NS_PEN_TURNED] / DEG
         ns[NS_MODE] = ns[NS_AVOID_MODE]
         ns[NS_TARGET] = ns[NS_AVOID_TARGET] if ns[NS_MODE] == FIXED_HEADING else sign(obs[O_TWA]) * abs(
             ns[NS_AVOID_TARGET])

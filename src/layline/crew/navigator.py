@@ -181,12 +181,12 @@ def nav_step(ns, np_, hs, obs, course, target_wp, dt, ev, rules):
     """One navigator tick. Updates ``ns`` (mode, target, references) and the observation's navigator slots.
 
     ``target_wp`` is the index of the next waypoint (from the course progress the kernel keeps);
-    ``hs`` the helmsman's state (read: is it still turning?). ``ev`` (length 4) receives up to two events
+    ``hs`` the helmsman's state (read: is it still turning?). ``ev`` (length 6) receives up to three events
     to log: ev[0:2] = (kind, value) of a shift, layline or recovery, ev[2:4] = (EV_TACK or EV_GYBE, why)
-    of a manoeuvre begun (-1 when none). Returns the decision code a Python policy must answer
-    (DEC_NONE when the compiled rules decided). ``rules``: True in a fleet whose boats meet (the lockstep
-    kernel: the racing rules' part of the tick, ``keepclear.rules_step``, runs), None for boats that sail
-    alone (that part is not compiled at all).
+    of a manoeuvre begun, ev[4:6] = (EV_PENALTY_PAUSED, degrees turned) (-1 when none). Returns the
+    decision code a Python policy must answer (DEC_NONE when the compiled rules decided). ``rules``: True
+    in a fleet whose boats meet (the lockstep kernel: the racing rules' part of the tick,
+    ``keepclear.rules_step``, runs), None for boats that sail alone (that part is not compiled at all).
 
     A boat the sailor sent to the mark (``NS_MANUAL`` MANUAL_TO_MARK or AUTO_TO_MARK: her "layline" or
     "round", ``race.Runner.command``) is sailed by the rules to the next mark and round it; at the tick
@@ -210,6 +210,8 @@ def _tick(ns, np_, hs, obs, course, target_wp, dt, ev, to_mark, rules):
     ev[1] = 0.0
     ev[2] = -1.0
     ev[3] = 0.0
+    ev[4] = -1.0
+    ev[5] = 0.0
     t = obs[O_T]
     twd = obs[O_TWD]
     # the angle the boat is steered for, for the trimmer's sail chart (the last tick's order; unknown in

@@ -186,6 +186,8 @@ def crew_tick(b, s, dt, helm_every, trim_every, at_helm, at_trim, y, c, obs, rec
                 log_event(ev_t, ev_kind, ev_val, ev_n, b, t, int(evbuf[0]), evbuf[1])
             if evbuf[2] >= 0.0:
                 log_event(ev_t, ev_kind, ev_val, ev_n, b, t, int(evbuf[2]), evbuf[3])
+            if evbuf[4] >= 0.0:
+                log_event(ev_t, ev_kind, ev_val, ev_n, b, t, int(evbuf[4]), evbuf[5])
             if dec != DEC_NONE:
                 log_event(ev_t, ev_kind, ev_val, ev_n, b, t, EV_DECISION, float(dec))
                 return dec, tws, twd

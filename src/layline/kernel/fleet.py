@@ -29,7 +29,7 @@ def new_work(Y, C, OBS, REC, HS, TS, NS, navp):
     a few steps long, a third of the time of a step)."""
     return (np.empty(Y.shape[1]), np.empty(C.shape[1]), np.empty(OBS.shape[1]), np.empty(REC.shape[1]),
             np.empty(HS.shape[1]), np.empty(TS.shape[1]), np.empty(NS.shape[1]), np.empty(navp.shape[1]),
-            np.zeros((5, dyn.NSTATE)), np.zeros(4), np.zeros(N_FORCE_CMDS))
+            np.zeros((5, dyn.NSTATE)), np.zeros(6), np.zeros(N_FORCE_CMDS))
 
 
 @njit(cache=True, inline="always", error_model="numpy")

@@ -107,13 +107,13 @@ def incidents(ds: xr.Dataset, run: int, names: Sequence[str]) -> list[dict] | No
 
 def penalty_turns(ds: xr.Dataset, run: int, names: Sequence[str], end_s: Sequence[float]) -> list[dict]:
     """The run's penalty turns: ``boat``, ``t0`` (``penalty``), ``t1`` (the next ``penalty_done``,
-    ``keep_clear`` or ``penalty`` of the boat, or ``end_s`` of the boat), ``deg`` to turn, ``done`` (ended by
-    ``penalty_done``)."""
+    ``penalty_paused``, ``keep_clear`` or ``penalty`` of the boat, or ``end_s`` of the boat), ``deg`` to turn,
+    ``done`` (ended by ``penalty_done``)."""
     if "event_kind" not in ds:
         return []
     sel = np.flatnonzero(ds["event_run"].values == run)
     kind = ds["event_kind"].values[sel].astype(str)
-    sel = sel[np.isin(kind, ("penalty", "penalty_done", "keep_clear"))]
+    sel = sel[np.isin(kind, ("penalty", "penalty_done", "penalty_paused", "keep_clear"))]
     out = []
     for b, name in enumerate(names):
         mine = sel[ds["event_boat"].values[sel] == b]
