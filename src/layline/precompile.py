@@ -60,7 +60,8 @@ def _child_parts():
     bank = build_bank([build_wind({"kind": "steady", "tws_ms": 6.0, "twd_deg": 0.0})])
     rec0 = np.zeros(dyn.NREC)[:0]
     return [
-        (nav_step, (ns, build_nav(strategy_settings(None)), hs, obs, course, np.int64(1), 0.2, np.zeros(6), None)),
+        (nav_step, (ns, build_nav(strategy_settings(None), build_helm().turn_rate), hs, obs, course, np.int64(1), 0.2,
+                    np.zeros(6), None)),
         (helm_step, (hs, build_helm(), obs, 0.2, 1.0, 1.0)),
         (trim_step, (ts, build_trim(), obs, 0.5, c)),
         (rk4_boat, (y, c, np.zeros((5, dyn.NSTATE)), bank, np.int64(0), model, rec0, 0.0, 0.05, True, True,

@@ -519,7 +519,7 @@ def build(sc: Scenario, policies: dict | None = None, wind_fields: list[WindFiel
                 model=info.model,
                 helm=helm,
                 trim=trim,
-                nav=build_nav(strat, python_policy=b.name in policies, loa=y.hull.loa, turn_rate=helm.turn_rate),
+                nav=build_nav(strat, helm.turn_rate, python_policy=b.name in policies, loa=y.hull.loa),
                 state=state,
                 command=cmd,
                 wind_index=0,

@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 
-from layline.crew.helmsman import FIXED_HEADING
+from layline.crew.helmsman import FIXED_HEADING, build_helm
 from layline.crew.keepclear import PEN_BREAK_S, rules_step
 from layline.crew.navstate import LEG_BEAT, NS_MODE, NS_PEN_DIR, NS_PEN_TURNED, NS_PENALTY, NS_TARGET, new_nav_state
 from layline.crew.observation import O_GW_OTHER, O_GW_T, O_HEADING, O_NEAREST, O_T, O_TWA, new_observation
@@ -25,7 +25,7 @@ def _tick(ns, np_, obs, t, heading):
 
 def test_penalty_turns_broken_off_are_logged_and_taken_up_again_the_same_way_round():
     ns, obs = new_nav_state(), new_observation()
-    np_ = build_nav(strategy_settings(None), loa=12.0)
+    np_ = build_nav(strategy_settings(None), build_helm().turn_rate, loa=12.0)
     obs[O_TWA] = 40.0 * DEG  # starboard tack
     ns[NS_PENALTY] = 720.0
     # clear of every boat: she starts her turns (heading up first on starboard: clockwise, +1)

@@ -101,8 +101,7 @@ def strategy_settings(data: dict | str | None = None, where: str = "strategy") -
         raise ConfigError(validation_message(exc, where)) from None
 
 
-def build_nav(s: StrategySettings, python_policy: bool = False, loa: float = 12.0,
-              turn_rate: float = 6.0 * DEG) -> np.ndarray:
+def build_nav(s: StrategySettings, turn_rate: float, python_policy: bool = False, loa: float = 12.0) -> np.ndarray:
     """The navigator's parameter row (float64, N_NAV_PARAMS); ``loa`` [m] sets how wide marks are passed,
     ``turn_rate`` [rad/s] is her helmsman's (``HelmParams.turn_rate``): the rate at which the race kernel judges
     the turns that would keep her clear (``interaction.avoid``)."""

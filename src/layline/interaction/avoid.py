@@ -39,12 +39,12 @@ def astern_of(px, py, ox, oy, ohdg):
 @njit(cache=True, error_model="numpy")
 def turned_approach(x, y, speed, hdg, turn, ox, oy, ovx, ovy, horizon, rate):
     """The closest approach (time [s], distance [m], and our and the other's positions then) within
-    ``horizon`` when we turn by ``turn`` [rad] (+ clockwise) at ``rate`` [rad/s] (her helmsman's turn rate, from the
-    navigator's parameters) and then hold the new heading at our speed, the other boat holding its course and
-    speed. The turn takes |turn| / rate, along an arc
-    whose chord is taken as one straight leg (heading hdg + turn/2, length speed * tau * sinc(turn/2)): a
-    crew that judged a big bear-away as if it were made at once found herself closer than she thought, or
-    sailing onto a boat to leeward she meant to pass astern of."""
+    ``horizon`` when we turn by ``turn`` [rad] (+ clockwise) at ``rate`` [rad/s] (her helmsman's turn rate,
+    from the navigator's parameters) and then hold the new heading at our speed, the other boat holding its
+    course and speed. The turn takes |turn| / rate, along an arc whose chord is taken as one straight leg
+    (heading hdg + turn/2, length speed * tau * sinc(turn/2)): a crew that judged a big bear-away as if it
+    were made at once found herself closer than she thought, or sailing onto a boat to leeward she meant to
+    pass astern of."""
     tau = min(abs(turn) / rate, horizon)
     half = 0.5 * turn
     chord = speed * (math.sin(half) / half if abs(half) > 1e-9 else 1.0)

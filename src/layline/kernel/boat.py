@@ -225,8 +225,8 @@ def boat_step(b, s, at_helm, at_trim, at_rec, y, c, obs, rec, crew, wind, bufs, 
     The one body of every fleet loop (``kernel.fleet``, ``kernel.lockstep``). ``crew = (hs, ts, ns, np_, helm,
     trim, model)``, ``wind = (bank, k, steady, tws0, twd0, fs, db, src, rules)`` (the disturbance, its main
     source and ``nav_step``'s ``rules``), ``bufs = (work, evbuf, cmd0, rec0)`` (rec0: an empty array, nothing
-    recorded at the stages),
-    ``clock = (dt, n_steps, helm_every, trim_every, record_every)``, ``log = (ev_t, ev_kind, ev_val, ev_n)``
+    recorded at the stages), ``clock = (dt, n_steps, helm_every, trim_every, record_every)``, ``log = (ev_t,
+    ev_kind, ev_val, ev_n)``
     (a call of more than 30 arguments is compiled by CPython as a call with *args, which numba cannot
     inline). Returns (outcome, code, s, tg, debt, t_finish): STEPPED (s advanced by one), DECIDING (code:
     the decision a Python policy must answer; s unchanged) or STOPPED (code: the boat's new status).
