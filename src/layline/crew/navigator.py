@@ -14,8 +14,8 @@ the tack sign s = +1 on starboard (wind over starboard, TWA > 0), -1 on port. A 
 starboard tack is a shift to the left (TWD decreasing), for port to the right (formats §4.4):
 header = -s * wrap(TWD - TWD_ref).
 
-This module is the tick (``nav_step``) and the orders it carries out (``apply_order``). Its parts live
-beside it: the strategy and its parameter row (``crew/strategy.py``), the state row and the start of a
+This module is the tick (``nav_step``) and the orders it carries out (``header_order``, ``apply_order``).
+Its parts live beside it: the strategy and its parameter row (``crew/strategy.py``), the state row and the start of a
 manoeuvre (``crew/navstate.py``), the geometry of the next mark (``crew/approach.py``) and keeping
 clear under the racing rules (``crew/keepclear.py``).
 """
@@ -476,7 +476,7 @@ def _tick(ns, np_, hs, obs, course, target_wp, dt, ev, to_mark, rules):
             first = ns[NS_OVERRIDE_DONE] == 0.0 and t >= np_[P_OVERRIDE_T0]
             if first and np_[P_OVERRIDE] != RESP_RULE and np_[P_POLICY] == 0.0:
                 ns[NS_OVERRIDE_DONE] = 1.0
-                return apply_order(ns, np_, obs, kind, np_[P_OVERRIDE], np_[P_OVERRIDE_DELAY], ev)
+                return header_order(ns, np_, obs, kind, np_[P_OVERRIDE], np_[P_OVERRIDE_DELAY], ev)
             if first:
                 ns[NS_OVERRIDE_DONE] = 1.0
             # within NEAR_MARK of the next mark, gate or line the lays rule: no tack or gybe on a shift
@@ -501,8 +501,10 @@ def _tick(ns, np_, hs, obs, course, target_wp, dt, ev, to_mark, rules):
 
 
 @njit(cache=True, error_model="numpy")
-def apply_order(ns, np_, obs, kind, order, delay, ev):
-    """Carry out an order: RESP_TACK_NOW, RESP_DELAY (tack after ``delay`` s), RESP_IGNORE, RESP_RULE."""
+def header_order(ns, np_, obs, kind, order, delay, ev):
+    """Carry out an answer to a header: RESP_TACK_NOW, RESP_DELAY (tack after ``delay`` s), RESP_IGNORE,
+    RESP_RULE (nothing). The navigator's own override of the first header (seed §6.1) is one of these, so
+    its tick compiles this and not the keep-clear orders of ``apply_order``."""
     ns[NS_DECISION] = DEC_NONE
     if order == RESP_TACK_NOW:
         begin_manoeuvre(ns, np_, obs, EV_TACK if kind != LEG_RUN else EV_GYBE, ev, WHY_ORDER)
@@ -512,6 +514,16 @@ def apply_order(ns, np_, obs, kind, order, delay, ev):
         # the header becomes the new normal: later shifts are measured from here
         ns[NS_TWD_REF] = ns[NS_TWD_F]
         ns[NS_HEADER_SINCE] = -1.0
+    return DEC_NONE
+
+
+@njit(cache=True, error_model="numpy")
+def apply_order(ns, np_, obs, kind, order, delay, ev):
+    """Carry out a Python policy's answer (``race.Runner``): a header's (``header_order``) or, to a boat
+    that must keep clear, RESP_DUCK, RESP_HOLD or RESP_KEEP_CLEAR (the crew's own choice)."""
+    ns[NS_DECISION] = DEC_NONE
+    if order == RESP_TACK_NOW or order == RESP_DELAY or order == RESP_IGNORE:
+        header_order(ns, np_, obs, kind, order, delay, ev)
     elif order == RESP_DUCK:
         steer_clear(ns, obs, -1.0)
     elif order == RESP_HOLD:
