@@ -80,6 +80,16 @@ def _compass(dx, dy):
 
 
 @njit(cache=True)
+def line_end_margin(course, j):
+    """How far inside the ends of line or gate j a boat aims [m]: ``LINE_END_MARGIN_M``, at most a quarter
+    of its length."""
+    w = course.wp
+    ex = w[j, W_BX] - w[j, W_AX]
+    ey = w[j, W_BY] - w[j, W_AY]
+    return min(LINE_END_MARGIN_M, 0.25 * math.sqrt(ex * ex + ey * ey))
+
+
+@njit(cache=True)
 def target_point(course, j, x, y):
     """The point of waypoint j a boat at (x, y) [m] aims at: a mark itself, else the nearest point of AB
     at least ``LINE_END_MARGIN_M`` inside its ends (at most a quarter of its length): aimed at an end
@@ -93,7 +103,7 @@ def target_point(course, j, x, y):
     ey = w[j, W_BY] - ay
     ll = ex * ex + ey * ey
     u = ((x - ax) * ex + (y - ay) * ey) / ll
-    m = min(LINE_END_MARGIN_M / math.sqrt(ll), 0.25)
+    m = line_end_margin(course, j) / math.sqrt(ll)
     u = min(max(u, m), 1.0 - m)
     return ax + u * ex, ay + u * ey
 

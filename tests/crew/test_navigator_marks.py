@@ -239,3 +239,46 @@ def _assert_clean_roundings(ds, n_marks, max_turn):
             turned = np.degrees(np.sum(np.abs(np.diff(h[i0:i1 + 1]))))
             assert t[i1] - t[i0] <= 120.0, (b, j, t[i1] - t[i0])
             assert turned <= max_turn, (b, j, turned)
+
+
+
+def _run_at_gate(x0):
+    """One yd41 running on port gybe (TWA -150) in 5 m/s from the north, from (x0, 330 m) toward a 0.1 nm
+    gate whose middle is at the origin, turned 10° (its east end lower): her events until 150 s."""
+    import dataclasses
+
+    from layline.race import Runner
+    from layline.wind.field import build_bank
+
+    c, s = 0.05 * math.cos(10.0 * DEG), 0.05 * math.sin(10.0 * DEG)
+    d = {"name": "gate", "simulation": {"dt_s": 0.05, "duration_s": 150.0, "record_interval_s": 1.0, "seed": 1},
+         "wind": {"tws_ms": 5.0, "twd_deg": 0.0},
+         "course": {"kind": "marks", "twd_deg": 0.0, "start": {"a_nm": [-0.05, 0.5], "b_nm": [0.05, 0.5]},
+                    "marks": [{"gate_nm": [[-c, s], [c, -s]]}],
+                    "finish": {"a_nm": [-0.05, -0.3], "b_nm": [0.05, -0.3]}},
+         "boats": [{"name": "R", "yacht": "yd41", "strategy": {"kind": "layline", "tack_on_headers": False}}]}
+    race = scenario.build(scenario.scenario_from_dict(d))
+    info = scenario.yacht_targets(race.yachts["yd41"], 5.0, "yd41")
+    st, cmd = scenario.initial_state(info, 5.0, 0.0, -1.0, x0, 330.0, False, 150.0 * DEG)
+    e = dataclasses.replace(race.boats[0], state=st, command=cmd, start_target=1)
+    out = Runner([e], build_bank(race.wind), race.course.model, race.dt, race.duration, race.record_every,
+                 helm_every=race.helm_every, trim_every=race.trim_every).sail()
+    return [k for _, k, _ in out.events[0]]
+
+
+def test_a_boat_whose_track_crosses_a_gate_runs_through_it_without_a_gybe():
+    """The gate's nearest point lies about dead downwind of a boat running at it, here a little on her
+    starboard gybe's side. Within 150 m of the gate the navigator used to gybe for that point though her
+    track crossed the gate well inside its ends, and steering for it swung her target 30° each side of dead
+    downwind: in the three-boat gate of tests/interaction the middle boat gybed among the others 14 m from
+    the gate, and here a gybe made that way did not end for 45 s and was called off. Now a track that
+    crosses the gate (25 m inside its ends) is sailed through; one that would miss it gybes, and the gybe
+    ends."""
+    from layline.events import EV_ABORTED, EV_GYBE, EV_RECOVERED, EV_ROUNDING
+
+    kinds = _run_at_gate(-200.0)  # heading 150° from there, her track meets the gate 10 m west of its middle
+    assert EV_ROUNDING in kinds and EV_GYBE not in kinds[:kinds.index(EV_ROUNDING)]
+    kinds = _run_at_gate(-120.0)  # this one 13 m inside the east end, within the 25 m margin
+    before = kinds[:kinds.index(EV_ROUNDING)]
+    assert EV_GYBE in before and EV_RECOVERED in before[before.index(EV_GYBE):]
+    assert EV_ABORTED not in kinds

@@ -13,7 +13,21 @@ import math
 
 from numba import njit
 
-from layline.course import W_AX, W_AY, W_BX, W_BY, W_PX, W_PY, W_RX, W_RY, W_SIDE, WP_MARK, _compass, target_point
+from layline.course import (
+    W_AX,
+    W_AY,
+    W_BX,
+    W_BY,
+    W_PX,
+    W_PY,
+    W_RX,
+    W_RY,
+    W_SIDE,
+    WP_MARK,
+    _compass,
+    line_end_margin,
+    target_point,
+)
 from layline.crew.navstate import LEG_BEAT, LEG_REACH, LEG_RUN
 from layline.laylines import track_line_intersection
 from layline.units import DEG, wrap_pi
@@ -21,6 +35,9 @@ from layline.units import DEG, wrap_pi
 CLEAR = 0.2  # the clearance a boat wants to pass a mark by, in rounding offsets
 PINCH = 5.0 * DEG  # the most a boat pinches (or sails low on a run) to fetch a mark it is short of [rad]
 MAX_BEAR_OFF = 30.0 * DEG  # the most a boat bears away (heads up) to pass a mark on its side [rad]
+# how far along her track a boat near a gate or line (the navigator's NEAR_MARK, 150 m) looks for it to cross
+# it: a track at 35° to the gate's normal meets it 1.2 x 150 m on [m]
+LINE_CROSS_REACH_M = 300.0
 
 
 @njit("int64(float64, float64, float64, float64, int64)", cache=True, error_model="numpy")  # one specialisation
@@ -52,16 +69,16 @@ def fetches(rel, tack, theta, beat, margin):
 
 
 @njit(cache=True, error_model="numpy")
-def crosses_line_ahead(course, j, x, y, cog, reach):
-    """Does the track ``cog`` [rad] from (x, y) cross line or gate j between its ends, in the course's
-    direction, within ``reach`` metres?"""
+def crosses_line_ahead(course, j, x, y, cog, reach, margin):
+    """Does the track ``cog`` [rad] from (x, y) cross line or gate j between its ends (at least ``margin``
+    metres inside each), in the course's direction, within ``reach`` metres?"""
     w = course.wp
     if math.sin(cog) * w[j, W_RX] + math.cos(cog) * w[j, W_RY] <= 0.0:  # not toward the course side
         return False
     ex, ey = w[j, W_BX] - w[j, W_AX], w[j, W_BY] - w[j, W_AY]
     length = math.hypot(ex, ey)
     sa, lam, _, _ = track_line_intersection(w[j, W_AX], w[j, W_AY], math.atan2(ex, ey), x, y, cog)
-    return 0.0 <= sa <= reach and 0.0 <= lam <= length
+    return 0.0 <= sa <= reach and margin <= lam <= length - margin
 
 
 @njit(cache=True, error_model="numpy")
@@ -126,6 +143,13 @@ def mark_bear_off(course, j, x, y, twd, s, a_track, beat, off):
     ray the wrong way (it tacks round the mark as soon as the rounding tack lays P). 0 when the track
     already does. ``twd``: the wind of the moment; ``a_track``: the track's angle off it."""
     if course.kind[j] != WP_MARK:  # a gate or a line: steer for its aim point
+        if j > 0 and crosses_line_ahead(course, j, x, y, twd - s * a_track, LINE_CROSS_REACH_M,
+                                        line_end_margin(course, j)):
+            # the track crosses it where she would aim already (the start line keeps its aim points,
+            # docs/crew.md "Gates and lines"). Steering for the nearest point, dead
+            # downwind of a boat running at a gate, swung her target to and fro by 30° each side of it, and
+            # a gybe made there did not end for 45 s (the helmsman's turn never settled; it was called off)
+            return 0.0
         ax, ay = target_point(course, j, x, y)
         a_aim = -s * wrap_pi(_compass(ax - x, ay - y) - twd)  # its angle off the wind on this tack's side
         if a_aim < 0.0:

@@ -26,8 +26,9 @@ import math
 
 from numba import njit
 
-from layline.course import W_RX, W_RY, W_SIDE, WP_MARK, _compass, bearing_distance, target_point
+from layline.course import W_RX, W_RY, W_SIDE, WP_MARK, _compass, bearing_distance, line_end_margin, target_point
 from layline.crew.approach import (
+    LINE_CROSS_REACH_M,
     PINCH,
     crosses_line_ahead,
     fetches,
@@ -420,8 +421,15 @@ def _tick(ns, np_, hs, obs, course, target_wp, dt, ev, to_mark, rules):
         lay = fetches(rel, -s, theta, kind == LEG_BEAT, np_[P_OVERSTAND])
         if kind == LEG_RUN and dist < NEAR_MARK and s * rel > 0.0:
             lay = True  # close to a gate or line that lies across dead downwind: gybe for it
-        if lay and j == 0 and crosses_line_ahead(course, 0, obs[O_X], obs[O_Y], obs[O_COG], NEAR_MARK):
+        if lay and j == 0 and crosses_line_ahead(course, 0, obs[O_X], obs[O_Y], obs[O_COG], NEAR_MARK, 0.0):
             lay = False  # about to start on this tack: no tack for the start line's aim point
+        elif lay and j > 0 and crosses_line_ahead(course, j, obs[O_X], obs[O_Y], obs[O_COG], LINE_CROSS_REACH_M,
+                                                  line_end_margin(course, j)):
+            # the track already crosses the gate (or finish line) where the boat would aim, inside the ends'
+            # margin: no tack or gybe for the aim point (the nearest point of the gate, dead downwind of a
+            # boat running at it: which side of dead downwind it lay on made boats gybe in the zone, among
+            # the boats beside them, a few lengths before a gate they were laying)
+            lay = False
     if lay:
         ev[0] = EV_LAYLINE
         ev[1] = s
