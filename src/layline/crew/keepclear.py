@@ -18,6 +18,7 @@ from layline.crew.helmsman import FIXED_HEADING, FIXED_TWA
 from layline.crew.navstate import (
     LEG_BEAT,
     NS_AVOID,
+    NS_AVOID_LEG,
     NS_AVOID_MODE,
     NS_AVOID_OTHER,
     NS_AVOID_SIDE,
@@ -25,6 +26,7 @@ from layline.crew.navstate import (
     NS_AVOID_UNTIL,
     NS_DECISION,
     NS_LAST_TACK,
+    NS_LEG,
     NS_MODE,
     NS_PEN_DIR,
     NS_PEN_HDG,
@@ -71,6 +73,7 @@ def steer_clear(ns, obs, side):
     ns[NS_AVOID] = AVOID_STEER
     ns[NS_AVOID_OTHER] = obs[O_GW_OTHER]
     ns[NS_AVOID_UNTIL] = obs[O_T] + min(obs[O_GW_T], 120.0) + AVOID_AFTER_S
+    ns[NS_AVOID_LEG] = ns[NS_LEG]
     turn = obs[O_GW_DOWN] if side < 0.0 else obs[O_GW_UP]
     if not math.isfinite(turn):
         # no turn clears: the one that keeps furthest away (+ clockwise: heading up on starboard tack)
@@ -177,6 +180,7 @@ def rules_step(ns, np_, obs, kind, can_tack, manoeuvring, ev):
         ns[NS_AVOID] = AVOID_STEER
         ns[NS_AVOID_OTHER] = -2.0  # acting under rule 14, not keeping clear
         ns[NS_AVOID_UNTIL] = t + AVOID_AFTER_S
+        ns[NS_AVOID_LEG] = ns[NS_LEG]
         # a turn clockwise by d lowers the signed TWA by d
         ns[NS_AVOID_SIDE] = 1.0 if obs[O_R14_TURN] * sign(obs[O_TWA]) > 0.0 else -1.0
         ns[NS_MODE] = FIXED_TWA
@@ -226,8 +230,12 @@ def rules_step(ns, np_, obs, kind, can_tack, manoeuvring, ev):
                     if wrap_pi(cand - ns[NS_TARGET]) * side * sign(obs[O_TWA]) > 0.0:
                         ns[NS_TARGET] = cand
             return True, DEC_NONE
-        if not conflict and t < ns[NS_AVOID_UNTIL]:
-            return True, DEC_NONE  # clear on this course: hold it until the boats have passed
+        if not conflict and t < ns[NS_AVOID_UNTIL] and ns[NS_AVOID_LEG] == ns[NS_LEG]:
+            # clear on this course: hold it until the boats have passed. Not past a rounding: the course to
+            # return to was the last leg's, and the new leg's is the crew's (a conflict on it is a new one).
+            # Three boats running into a leeward gate held their running course for 20-60 s after it,
+            # away from the windward mark, each waiting for a closest approach that never came
+            return True, DEC_NONE
         _stop_steering_clear(ns)
         if not conflict:
             return False, DEC_NONE

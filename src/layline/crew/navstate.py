@@ -22,8 +22,8 @@ LEG_BEAT, LEG_REACH, LEG_RUN = 0, 1, 2
  NS_LEG, NS_LEG_KIND, NS_SCHEDULED, NS_OVERRIDE_DONE, NS_TACKS, NS_GYBES, NS_DECISION, NS_INIT,
  NS_SHIFT_LOGGED, NS_LEG_START_X, NS_LEG_START_Y, NS_TWA_UP_F, NS_TWA_DOWN_F, NS_DIRTY_SINCE, NS_MANUAL,
  NS_PENALTY, NS_PEN_TURNED, NS_PEN_DIR, NS_PEN_HDG, NS_AVOID, NS_AVOID_OTHER, NS_AVOID_MODE,
- NS_AVOID_TARGET, NS_AVOID_UNTIL, NS_AVOID_SIDE) = range(33)
-N_NAV_STATE = 33
+ NS_AVOID_TARGET, NS_AVOID_UNTIL, NS_AVOID_SIDE, NS_AVOID_LEG) = range(34)
+N_NAV_STATE = 34
 
 # who steers (NS_MANUAL): the navigator; the sailor (race.Runner.command's steering orders); the
 # navigator to the next mark and round it, then the sailor (her "layline" or "round" order); the same,
