@@ -57,13 +57,16 @@ def _min_gap(out):
 
 def _check(out, mark_index):
     assert _min_gap(out) > 0.0
+    t_round = []
     for b in range(3):
         rounded = [t for t, k, v in out.events[b] if k == EV_ROUNDING and int(v) == mark_index]
         assert rounded, (out.boats[b].name, out.events[b])
-    inside = out.events[0]
-    assert not [v for _, k, v in inside if k == EV_KEEP_CLEAR]  # she is given room: she never yields
-    assert not [v for _, k, v in inside if k == EV_INCIDENT]
-    assert not [i for i in out.incidents if i["boat"] == "inside"]
+        t_round.append(rounded[0])
+    assert not [i for i in out.incidents if i["rule"] == "31"]  # no boat touches a mark (contact too)
+    # she is given room: until she has rounded she never yields, and nobody's incident is hers
+    inside = [(t, k) for t, k, _ in out.events[0] if t < t_round[0]]
+    assert not [t for t, k in inside if k in (EV_KEEP_CLEAR, EV_INCIDENT)]
+    assert not [i for i in out.incidents if i["boat"] == "inside" and i["t"] < t_round[0]]
 
 
 @pytest.fixture(scope="module")
@@ -87,24 +90,33 @@ def test_three_boats_round_a_windward_mark_the_inside_one_given_room(windward):
     assert first == 0  # inside, and ahead of nobody: she rounds first
 
 
-@pytest.fixture(scope="module")
-def gate():
-    """Running on port gybe toward the leeward gate's right-hand end (looking downwind), 10 lengths up
-    from it, abeam: the inside boat nearest that end."""
+def _gate(spacing):
+    """Running on port gybe toward the leeward gate's west end (the right-hand one looking downwind), 10
+    lengths up from it, abeam: the inside boat nearest that end (6 m inside it), the others ``spacing``
+    lengths apart to port of her: to windward, further into the gate. (Until this stop they were placed to
+    starboard of her, beyond the end, so that by the side each would pass the end on the boat called outside
+    was the inside one.)"""
     gx, gy = -46.3, 92.6
     psi = math.radians(150.0)  # port gybe, TWA -150 in a northerly
     back = np.array([-math.sin(psi), -math.cos(psi)])
-    side = np.array([math.cos(psi), -math.sin(psi)])  # to starboard of the heading: away from the end
+    port = np.array([-math.cos(psi), math.sin(psi)])  # to port of the heading: away from the end, into the gate
     pl = []
     for i in range(3):
-        p = np.array([gx + 6.0, gy + 4.0]) + 10.0 * L * back + i * 1.3 * L * side
+        p = np.array([gx + 6.0, gy + 4.0]) + 10.0 * L * back + i * spacing * L * port
         pl.append((float(p[0]), float(p[1]), -1.0, False, psi))
     return _race(2, pl)
 
 
-@pytest.mark.xfail(strict=True, reason="three yd41s running abeam 1.3 lengths apart into a leeward gate all pass "
-                   "it, but heading up onto the beat together the middle one is squeezed: a contact and breaches of "
-                   "11 and 16.1 (measured: min gap 0.0 m; with 1.6 lengths and a 0.3-length stagger there is none); "
-                   "the crews cannot slow down to follow the inside boat round (docs/rules.md, not implemented)")
-def test_three_boats_round_a_leeward_gate_the_inside_one_given_room(gate):
-    _check(gate, 2)
+@pytest.mark.xfail(strict=True, reason="1.3 lengths abeam is inside the crews' own clearance (1.5 lengths centre "
+                   "to centre, kernel.encounters.CLEARANCE): the two windward boats keep clear from the first "
+                   "tick by heading up, and the outside one, carried 14 m east across the 7.4-length gate, "
+                   "touches its far end (rule 31) at 45.8 s. No contact between boats, every boat rounds")
+def test_three_boats_1_3_lengths_apart_round_a_leeward_gate_the_inside_one_given_room():
+    _check(_gate(1.3), 2)
+
+
+def test_three_boats_round_a_leeward_gate_the_inside_one_given_room():
+    """1.6 lengths apart, just outside the crews' clearance. After the gate the inside and middle boats
+    reach off at 110-128° for 40-55 s keeping clear of each other (rules 11 and 12 as they come round in
+    turn) before they beat: legal, and slow."""
+    _check(_gate(1.6), 2)
