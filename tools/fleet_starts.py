@@ -1,11 +1,13 @@
 """Six 20-boat starts with wind shadow and the racing rules: how often the crews meet in ways they do not
 resolve (issue 17). The first is tests/interaction/test_fleet_rules.py's race.
 
-    .venv/bin/python tools/fleet_starts.py [--races 6]
+    .venv/bin/python tools/fleet_starts.py [--races 6] [--first 0]
 
 Each race: twenty yd41s on a 0.5 nm start line, 40 and 65 m behind it in turn, a 0.5 nm windward-leeward
 course, an oscillating wind (6°, 300 s), 700 s (the start, the first beat and the windward mark); race k
-has TWS 5, 4, 6, 7, 5, 6 m/s in turn, seed 5 + k and the six strategies rotated by k. Prints one line per
+has TWS 5, 4, 6, 7, 5, 6 m/s in turn, seed 5 + k and the six strategies rotated by k. The races are
+deterministic (the seed changes nothing in them), so past the sixth the oscillation's period grows by 20 s
+every six races (``--first 6``: six more). Prints one line per
 race and, last, a JSON object: incidents, incidents with contact, episodes of two hulls touching in the
 0.2 s records (a pair that touches in consecutive records is one episode), boats that rounded the
 windward mark.
@@ -32,7 +34,7 @@ def race(k: int):
     d = {"name": "fleet20", "simulation": {"dt_s": 0.05, "duration_s": 700.0, "record_interval_s": 0.2,
                                            "seed": 5 + k},
          "wind": {"tws_ms": TWS[k % len(TWS)], "twd_deg": 0.0,
-                  "components": [{"kind": "oscillating", "amplitude_deg": 6.0, "period_s": 300.0}]},
+                  "components": [{"kind": "oscillating", "amplitude_deg": 6.0, "period_s": 300.0 + 20.0 * (k // 6)}]},
          "course": {"kind": "windward_leeward", "leg_nm": 0.5, "laps": 1, "start_line_nm": 0.5, "rounding": "port"},
          "boats": [{"name": f"B{i:02d}", "yacht": "yd41", "strategy": STRATEGIES[(i + k) % len(STRATEGIES)],
                     "start": {"behind_line_m": 40.0 + 25.0 * (i % 2)}} for i in range(20)],
@@ -68,10 +70,11 @@ def touching(out) -> list[tuple[float, int, int]]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--races", type=int, default=6)
+    ap.add_argument("--first", type=int, default=0, help="the first race's k")
     ns = ap.parse_args()
     warnings.simplefilter("ignore")
     total = {"incidents": 0, "contact_incidents": 0, "touching": 0, "rounded_windward_mark": 0, "boats": 0}
-    for k in range(ns.races):
+    for k in range(ns.first, ns.first + ns.races):
         out = race(k)
         inc = out.incidents
         touch = touching(out)
