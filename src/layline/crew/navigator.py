@@ -15,9 +15,9 @@ starboard tack is a shift to the left (TWD decreasing), for port to the right (f
 header = -s * wrap(TWD - TWD_ref).
 
 This module is the tick (``nav_step``) and the orders it carries out (``header_order``, ``apply_order``).
-Its parts live beside it: the strategy and its parameter row (``crew/strategy.py``), the state row and the start of a
-manoeuvre (``crew/navstate.py``), the geometry of the next mark (``crew/approach.py``) and keeping
-clear under the racing rules (``crew/keepclear.py``).
+Its parts live beside it: the strategy and its parameter row (``crew/strategy.py``), the state row and the
+start of a manoeuvre (``crew/navstate.py``), the geometry of the next mark (``crew/approach.py``) and
+keeping clear under the racing rules (``crew/keepclear.py``).
 """
 
 from __future__ import annotations

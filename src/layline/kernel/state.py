@@ -28,6 +28,12 @@ from layline.yacht import dynamics as dyn
 FLEET_WIDE = ("LOCK", "INC", "INC_N")  # the arrays of a state that are not one row per boat
 
 
+def _row_widths() -> dict[str, int]:
+    """The width of each boat's row of the arrays that have one of a fixed width."""
+    return {"Y": dyn.NSTATE, "C": dyn.NCMD, "OBS": len(new_observation()), "REC": dyn.NREC,
+            "HS": len(new_helm_state()), "TS": len(new_trim_state()), "NS": len(new_nav_state())}
+
+
 @dataclass
 class FleetState:
     """The mutable arrays of a race, one row per boat (names as the kernel's arguments)."""
@@ -87,6 +93,13 @@ class FleetState:
             a = getattr(out, n)
             if n not in FLEET_WIDE and a.ndim and a.shape[0] not in (nb, 0):
                 raise ConfigError(f"{where}: {n} has {a.shape[0]} rows: expected one per boat ({nb})")
+        # the rows' widths are this layline's (a snapshot of another version's navigator state, one slot
+        # shorter, would be read past its rows by the compiled kernel)
+        for n, width in _row_widths().items():
+            a = getattr(out, n)
+            if a.ndim != 2 or a.shape[1] != width:
+                raise ConfigError(f"{where}: {n} has shape {a.shape}: expected ({nb}, {width}) (a snapshot written "
+                                  "by another version of layline?)")
         return out
 
     def equals(self, other: FleetState) -> bool:
