@@ -60,8 +60,26 @@ def test_a_big_bear_away_judged_at_the_turn_rate_needs_more_turn_than_one_made_a
     # a helmsman who turns the boat in an instant (600 deg/s) is the turn made at once
     assert math.isclose(rated(600.0 * DEG), at_once(1.0))
     # the best turn when none clears is one of the turns considered, within the range
-    b = best_turn(x, y, speed, hdg, ox, oy, ovx, ovy, 60.0, 60.0 * DEG, TURN_RATE)
+    b = best_turn(x, y, speed, hdg, np.array([[ox, oy, ovx, ovy]]), 1, 60.0, 60.0 * DEG, TURN_RATE)
     assert abs(b) <= 60.0 * DEG + 1e-12 and np.isclose(b / (2.0 * DEG), round(b / (2.0 * DEG)))
+
+
+def test_squeezed_between_two_boats_the_best_turn_keeps_furthest_from_the_nearer():
+    """Two boats converge on ours from each bow, one a little nearer: judged against each alone, the best turn
+    is away from it (towards the other); against both, it keeps the larger of the two distances."""
+    x, y, speed, hdg = 0.0, 0.0, 4.0, 0.0  # north at 4 m/s
+    port = [-30.0, 40.0, 3.0, -1.0]  # from ahead to port, closing
+    stbd = [36.0, 40.0, -3.0, -1.0]  # from ahead to starboard
+    both = np.array([port, stbd])
+
+    def nearest(turn):
+        return min(turned_approach(x, y, speed, hdg, turn, *o, 60.0, TURN_RATE)[1] for o in both)
+
+    alone = [best_turn(x, y, speed, hdg, np.array([o]), 1, 60.0, 60.0 * DEG, TURN_RATE) for o in both]
+    b = best_turn(x, y, speed, hdg, both, 2, 60.0, 60.0 * DEG, TURN_RATE)
+    assert alone[0] > 0.0 > alone[1]  # away from each, towards the other
+    assert nearest(b) >= max(nearest(a) for a in alone) - 1e-9
+    assert nearest(b) >= max(nearest(k * 2.0 * DEG) for k in range(-30, 31)) - 1e-9
 
 
 def test_each_boat_is_judged_at_her_own_helmsman_s_turn_rate():

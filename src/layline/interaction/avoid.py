@@ -71,7 +71,7 @@ def turn_to_clear(x, y, speed, hdg, ox, oy, ovx, ovy, ohdg, margin, horizon, dir
     and speed, the closest approach within ``horizon`` is at least ``margin`` [m]; with ``astern``, also
     passing astern of the other (its position at our closest approach ahead of ours along its heading).
     NaN if no turn up to ``max_turn`` does. 0 when the present heading already does."""
-    n = int(max_turn / TURN_STEP) + 1
+    n = int(max_turn / TURN_STEP + 1e-9) + 1  # max_turn itself too (60/2 is 29.99...)
     for i in range(n):
         _, d, px, py, qx, qy = turned_approach(x, y, speed, hdg, direction * i * TURN_STEP, ox, oy, ovx, ovy,
                                                horizon, rate)
@@ -86,15 +86,21 @@ def turn_to_clear(x, y, speed, hdg, ox, oy, ovx, ovy, ohdg, margin, horizon, dir
 
 
 @njit(cache=True, error_model="numpy")
-def best_turn(x, y, speed, hdg, ox, oy, ovx, ovy, horizon, max_turn, rate):
-    """The turn [rad] (+ clockwise) within +-``max_turn`` that keeps the two boats furthest apart at their
-    closest approach within ``horizon`` (turning at ``rate``), when no turn clears them by the margin
-    (``turn_to_clear`` NaN both ways): the best a crew can do."""
-    n = int(max_turn / TURN_STEP)
+def best_turn(x, y, speed, hdg, others, n_others, horizon, max_turn, rate):
+    """The turn [rad] (+ clockwise) within +-``max_turn`` that keeps us furthest from the nearest of the boats
+    ``others[:n_others]`` (rows: x, y, vx, vy [m, m/s]) at the closest approach within ``horizon`` (turning
+    at ``rate``), when no turn clears them by the margin (``turn_to_clear`` NaN both ways): the best a crew
+    can do. Judged against one of them at a time, a crew squeezed between two boats turned away from each in
+    turn, towards the other."""
+    n = int(max_turn / TURN_STEP + 1e-9)
     best = 0.0
     best_d = -1.0
     for i in range(-n, n + 1):
-        _, d, _, _, _, _ = turned_approach(x, y, speed, hdg, i * TURN_STEP, ox, oy, ovx, ovy, horizon, rate)
+        d = math.inf
+        for k in range(n_others):
+            _, dk, _, _, _, _ = turned_approach(x, y, speed, hdg, i * TURN_STEP, others[k, 0], others[k, 1],
+                                                others[k, 2], others[k, 3], horizon, rate)
+            d = min(d, dk)
         if d > best_d + 1e-9 or (abs(d - best_d) <= 1e-9 and abs(i * TURN_STEP) < abs(best)):
             best_d = d
             best = i * TURN_STEP

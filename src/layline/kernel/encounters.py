@@ -54,6 +54,7 @@ MARK_RADIUS_M = 1.0  # the radius of a mark's buoy [m] [E]
 PINCH = 5.0 * math.pi / 180.0  # how far above her close-hauled angle a crew heads up to keep clear [rad]
 MAX_BEAR_AWAY = 60.0 * math.pi / 180.0  # the most a crew bears away to duck [rad]
 MAX_HEAD_UP = 45.0 * math.pi / 180.0  # the most it heads up off the wind [rad]
+K_GW = 4  # the boats a crew keeping clear of several weighs her best turn against (the first found)
 
 # per boat: the rules' state kept between evaluations (docs/rules.md §3)
 RB_TACK, RB_TACKING, RB_TWA, RB_TURN_T, RB_CHANGED, RB_T31, RB_MODE, RB_TARGET, RB_VX, RB_VY, RB_VX0, RB_VY0 = range(12)
@@ -228,6 +229,8 @@ def encounters(t, Y, OBS, NS, STATUS, navp, models, model_idx, TWD, GROUP, HULL,
             NS[b, NS_PENALTY] += min(penalty_deg, 360.0)  # rule 44.1: one turn for touching a mark
     if reach <= 0.0:
         return
+    kc_of = np.full((nb, K_GW), -1, dtype=np.int64)
+    kc_n = np.zeros(nb, dtype=np.int64)
     gx0, gy0, gcell, nx, ny, start, items = build_grid(boxes, active, GROUP, 2.0 * reach)
     seen = np.full(nb, -1, dtype=np.int64)
     for a in range(nb):
@@ -251,7 +254,23 @@ def encounters(t, Y, OBS, NS, STATUS, navp, models, model_idx, TWD, GROUP, HULL,
                         continue
                     if _near(a, b, Y, OBS, navp, loa, vel):
                         _pair(a, b, t, Y, OBS, NS, navp, loa, TWD, POLY, RB, REL, INC, INC_N,
-                              (penalty_deg, period), log, course, TG, vel)
+                              (penalty_deg, period), log, course, TG, vel, kc_of, kc_n)
+    # a boat that no turn clears of every boat she must keep clear of: the turn that keeps her furthest from
+    # the nearest of them
+    others = np.zeros((K_GW, 4))
+    for g in range(nb):
+        if kc_n[g] == 0 or math.isfinite(OBS[g, O_GW_DOWN]) or math.isfinite(OBS[g, O_GW_UP]):
+            continue
+        for k in range(kc_n[g]):
+            r = kc_of[g, k]
+            others[k, 0] = Y[r, dyn.IX]
+            others[k, 1] = Y[r, dyn.IY]
+            others[k, 2] = vel[r, V_X]
+            others[k, 3] = vel[r, V_Y]
+        vgx, vgy = vel[g, V_X], vel[g, V_Y]
+        OBS[g, O_GW_BEST] = best_turn(Y[g, dyn.IX], Y[g, dyn.IY], math.sqrt(vgx * vgx + vgy * vgy),
+                                      math.atan2(vgx, vgy), others, kc_n[g], navp[g, P_LOOK], MAX_BEAR_AWAY,
+                                      navp[g, P_TURN_RATE])
 
 
 @njit(cache=True, error_model="numpy")
@@ -303,9 +322,10 @@ def _near(a, b, Y, OBS, navp, loa, vel):
 
 @njit(cache=True, error_model="numpy")
 def _pair(a, b, t, Y, OBS, NS, navp, loa, TWD, POLY, RB, REL, INC, INC_N, cost, log, course, TG,
-          vel):
+          vel, kc_of, kc_n):
     """One pair of neighbours that can come near each other (``_near``): conflict for the crews, rules 10–16,
-    contact and breaches.
+    contact and breaches. ``kc_of[g, :kc_n[g]]``: the boats g keeps clear of so far (``encounters`` weighs her
+    best turn against them).
 
     ``cost`` = (penalty degrees, the time to the next evaluation [s]).
     """
@@ -380,9 +400,9 @@ def _pair(a, b, t, Y, OBS, NS, navp, loa, TWD, POLY, RB, REL, INC, INC_N, cost, 
                 OBS[g, O_GW_OTHER] = r
                 OBS[g, O_GW_T] = urgency
                 OBS[g, O_GW_RULE] = rule
-            if not (math.isfinite(OBS[g, O_GW_DOWN]) or math.isfinite(OBS[g, O_GW_UP])):
-                OBS[g, O_GW_BEST] = best_turn(Y[g, dyn.IX], Y[g, dyn.IY], sp, cog, Y[r, dyn.IX], Y[r, dyn.IY], vrx,
-                                              vry, navp[g, P_LOOK], MAX_BEAR_AWAY, navp[g, P_TURN_RATE])
+            if kc_n[g] < K_GW:  # the boats she keeps clear of, for her best turn when no turn clears them all
+                kc_of[g, kc_n[g]] = r
+                kc_n[g] += 1
         OBS[r, O_ROW_BUSY] = 1.0
     # rule 14: the right-of-way boat acts once it is clear the other is not keeping clear
     t_kc = R.time_to_contact(POLY[g], vgx, vgy, POLY[r], vrx, vry, R.KC_HORIZON_S, 0.0)
