@@ -5,10 +5,19 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from layline import scenario
 from layline.crew.strategy import P_TURN_RATE
-from layline.interaction.avoid import best_turn, closest_approach, turn_to_clear, turned_approach
+from layline.interaction.avoid import (
+    TURN_STEP,
+    best_turn,
+    closest_approach,
+    turn_to_clear,
+    turned_approach,
+    turned_step,
+)
 
 DEG = math.pi / 180.0
 TURN_RATE = 6.0 * DEG  # the helmsman's default turn rate (crew.helmsman.HelmSettings.turn_rate_deg_s)
@@ -94,3 +103,18 @@ def test_each_boat_is_judged_at_her_own_helmsman_s_turn_rate():
     rates = [b.nav[P_TURN_RATE] for b in race.boats]
     assert math.isclose(rates[0], 10.0 * DEG) and math.isclose(rates[1], TURN_RATE)
     assert [b.helm.turn_rate for b in race.boats] == rates
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.floats(-200.0, 200.0), st.floats(-200.0, 200.0), st.floats(0.0, 12.0), st.floats(-4.0, 4.0),
+       st.integers(-90, 90), st.floats(-300.0, 300.0), st.floats(-300.0, 300.0), st.floats(-10.0, 10.0),
+       st.floats(-10.0, 10.0), st.floats(1.0, 120.0), st.floats(1.0, 60.0))
+def test_the_searches_tabled_turn_is_the_turn_made_by_its_angle(x, y, speed, hdg, k, ox, oy, ovx, ovy, horizon,
+                                                                   rate_deg_s):
+    """The crews' searches over turns (turn_to_clear, best_turn) take a turn's sines and cosines from tables and
+    turn the heading by the angle-sum formulae: the approach is turned_approach's for the same turn, to rounding."""
+    rate = rate_deg_s * DEG
+    ref = turned_approach(x, y, speed, hdg, k * TURN_STEP, ox, oy, ovx, ovy, horizon, rate)
+    tab = turned_step(x, y, speed, math.sin(hdg), math.cos(hdg), k, ox, oy, ovx, ovy, horizon, rate)
+    for a, b in zip(ref, tab):
+        assert math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-7)

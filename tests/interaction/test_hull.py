@@ -188,3 +188,22 @@ def test_moved_separation_is_separation_of_the_moved_outline(ba, bb, turn, dx, d
     # and turning by `turn` is the same as placing the boat at heading psi + turn
     again = _poly((bb[0] + dx, bb[1] + dy, bb[2] + turn, bb[3]))
     assert np.allclose(again, moved, atol=1e-9)
+
+
+
+@given(st.integers(0, H.N_HULL - 1), st.floats(-math.pi, math.pi), st.floats(-math.pi, math.pi), st.floats(0.1, 5.0),
+       st.floats(0.0, 0.99), st.sampled_from([OUT_YD, OUT_ACC]))
+def test_a_mark_that_touches_a_hull_is_within_her_radius_of_her(i, psi, a, r, f, out):
+    """The rules look for a mark touching a hull (rule 31) only within the hull's radius of the boat
+    (kernel.encounters): a mark that touches her is always within it, one beyond it never touches."""
+    from layline.kernel.encounters import _hull_radius, _within
+    from layline.yacht import dynamics as dyn
+
+    y = np.zeros(dyn.NSTATE)
+    y[dyn.IX], y[dyn.IY] = 3.0, -2.0
+    p = placed(out, 3.0, -2.0, psi)
+    mx, my = p[i, 0] + f * r * math.cos(a), p[i, 1] + f * r * math.sin(a)  # within r of a point of her outline
+    assert H.touches_circle(p, mx, my, r)
+    assert _within(y, mx, my, _hull_radius(out) + r + 1.0)
+    far = _hull_radius(out) + r + 1e-6
+    assert not H.touches_circle(p, 3.0 + far * math.cos(a), -2.0 + far * math.sin(a), r)

@@ -10,9 +10,22 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
 TURN_STEP = 2.0 * math.pi / 180.0  # the turns a crew considers, in steps of this [rad]
+# the sines and cosines of the turns k TURN_STEP (k = 0..90, up to half a circle) and of their halves, and the
+# chord factor sin(h)/h of the half turn h: the crews' searches over turns (``turn_to_clear``, ``best_turn``)
+# take them from here and turn the heading by the angle-sum formulae (a search was most of the rules' time,
+# five sines and cosines per turn tried)
+N_TABLE = 91
+_K = np.arange(N_TABLE) * TURN_STEP
+SIN_T = np.sin(_K)
+COS_T = np.cos(_K)
+SIN_H = np.sin(0.5 * _K)
+COS_H = np.cos(0.5 * _K)
+SINC_H = np.ones(N_TABLE)
+SINC_H[1:] = SIN_H[1:] / (0.5 * _K[1:])
 
 
 @njit(cache=True, error_model="numpy")
@@ -50,18 +63,41 @@ def turned_approach(x, y, speed, hdg, turn, ox, oy, ovx, ovy, horizon, rate):
     chord = speed * (math.sin(half) / half if abs(half) > 1e-9 else 1.0)
     cx = chord * math.sin(hdg + half)  # the mean velocity over the turn
     cy = chord * math.cos(hdg + half)
+    return _two_legs(x, y, cx, cy, speed * math.sin(hdg + turn), speed * math.cos(hdg + turn), tau, ox, oy, ovx, ovy,
+                     horizon)
+
+
+@njit(cache=True, error_model="numpy")
+def _two_legs(x, y, cx, cy, vx, vy, tau, ox, oy, ovx, ovy, horizon):
+    """``turned_approach`` from its legs: (cx, cy) our mean velocity over the turn, which lasts tau, then
+    (vx, vy) on the new heading."""
     t1, d1 = closest_approach(ox - x, oy - y, ovx - cx, ovy - cy, tau)
     # after the turn, from where both boats are then
     x2 = x + cx * tau
     y2 = y + cy * tau
     ox2 = ox + ovx * tau
     oy2 = oy + ovy * tau
-    vx = speed * math.sin(hdg + turn)
-    vy = speed * math.cos(hdg + turn)
     t2, d2 = closest_approach(ox2 - x2, oy2 - y2, ovx - vx, ovy - vy, horizon - tau)
     if tau > 0.0 and d1 < d2:
         return t1, d1, x + cx * t1, y + cy * t1, ox + ovx * t1, oy + ovy * t1
     return tau + t2, d2, x2 + vx * t2, y2 + vy * t2, ox2 + ovx * t2, oy2 + ovy * t2
+
+
+@njit(cache=True, error_model="numpy")
+def turned_step(x, y, speed, sh, ch, k, ox, oy, ovx, ovy, horizon, rate):
+    """``turned_approach`` for the turn k TURN_STEP (k an integer, |k| < N_TABLE; + clockwise), the heading given
+    by its sine and cosine (sh, ch): the turn's sines and cosines from the tables, the turned heading's by the
+    angle-sum formulae (the same approach as ``turned_approach`` to within rounding)."""
+    i = abs(k)
+    sg = 1.0 if k >= 0 else -1.0
+    tau = min(abs(k * TURN_STEP) / rate, horizon)
+    chord = speed * SINC_H[i]
+    sa = sg * SIN_H[i]
+    ca = COS_H[i]
+    st = sg * SIN_T[i]
+    ct = COS_T[i]
+    return _two_legs(x, y, chord * (sh * ca + ch * sa), chord * (ch * ca - sh * sa), speed * (sh * ct + ch * st),
+                     speed * (ch * ct - sh * st), tau, ox, oy, ovx, ovy, horizon)
 
 
 @njit(cache=True, error_model="numpy")
@@ -71,10 +107,12 @@ def turn_to_clear(x, y, speed, hdg, ox, oy, ovx, ovy, ohdg, margin, horizon, dir
     and speed, the closest approach within ``horizon`` is at least ``margin`` [m]; with ``astern``, also
     passing astern of the other (its position at our closest approach ahead of ours along its heading).
     NaN if no turn up to ``max_turn`` does. 0 when the present heading already does."""
-    n = int(max_turn / TURN_STEP + 1e-9) + 1  # max_turn itself too (60/2 is 29.99...)
+    n = min(int(max_turn / TURN_STEP + 1e-9) + 1, N_TABLE)  # max_turn itself too (60/2 is 29.99...)
+    sh = math.sin(hdg)
+    ch = math.cos(hdg)
+    sg = 1 if direction > 0.0 else -1
     for i in range(n):
-        _, d, px, py, qx, qy = turned_approach(x, y, speed, hdg, direction * i * TURN_STEP, ox, oy, ovx, ovy,
-                                               horizon, rate)
+        _, d, px, py, qx, qy = turned_step(x, y, speed, sh, ch, sg * i, ox, oy, ovx, ovy, horizon, rate)
         if d < margin:
             continue
         if astern:
@@ -92,14 +130,16 @@ def best_turn(x, y, speed, hdg, others, n_others, horizon, max_turn, rate):
     at ``rate``), when no turn clears them by the margin (``turn_to_clear`` NaN both ways): the best a crew
     can do. Judged against one of them at a time, a crew squeezed between two boats turned away from each in
     turn, towards the other."""
-    n = int(max_turn / TURN_STEP + 1e-9)
+    n = min(int(max_turn / TURN_STEP + 1e-9), N_TABLE - 1)
+    sh = math.sin(hdg)
+    ch = math.cos(hdg)
     best = 0.0
     best_d = -1.0
     for i in range(-n, n + 1):
         d = math.inf
         for k in range(n_others):
-            _, dk, _, _, _, _ = turned_approach(x, y, speed, hdg, i * TURN_STEP, others[k, 0], others[k, 1],
-                                                others[k, 2], others[k, 3], horizon, rate)
+            _, dk, _, _, _, _ = turned_step(x, y, speed, sh, ch, i, others[k, 0], others[k, 1], others[k, 2],
+                                            others[k, 3], horizon, rate)
             d = min(d, dk)
         if d > best_d + 1e-9 or (abs(d - best_d) <= 1e-9 and abs(i * TURN_STEP) < abs(best)):
             best_d = d

@@ -225,13 +225,15 @@ def encounters(t, Y, OBS, NS, STATUS, navp, models, model_idx, TWD, GROUP, HULL,
         # rule 31: touching a mark of the leg she sails (the next waypoint's marks)
         j = min(TG[b], course.kind.shape[0] - 1)
         w = course.wp[j]
+        near = _hull_radius(HULL[b]) + MARK_RADIUS_M + 1.0  # further from her than this a mark cannot touch her
         if course.kind[j] == WP_MARK:
-            hit = H.touches_circle(POLY[b], w[W_PX], w[W_PY], MARK_RADIUS_M)
+            hit = _within(Y[b], w[W_PX], w[W_PY], near) and H.touches_circle(POLY[b], w[W_PX], w[W_PY], MARK_RADIUS_M)
             mx, my = w[W_PX], w[W_PY]
         else:
-            hit = H.touches_circle(POLY[b], w[W_AX], w[W_AY], MARK_RADIUS_M)
+            hit = _within(Y[b], w[W_AX], w[W_AY], near) and H.touches_circle(POLY[b], w[W_AX], w[W_AY], MARK_RADIUS_M)
             mx, my = w[W_AX], w[W_AY]
-            if not hit and H.touches_circle(POLY[b], w[W_BX], w[W_BY], MARK_RADIUS_M):
+            if not hit and _within(Y[b], w[W_BX], w[W_BY], near) and H.touches_circle(POLY[b], w[W_BX], w[W_BY],
+                                                                                        MARK_RADIUS_M):
                 hit = True
                 mx, my = w[W_BX], w[W_BY]
         if hit and t - RB[b, RB_T31] >= INCIDENT_COOLDOWN_S:
@@ -283,6 +285,23 @@ def encounters(t, Y, OBS, NS, STATUS, navp, models, model_idx, TWD, GROUP, HULL,
         OBS[g, O_GW_BEST] = best_turn(Y[g, dyn.IX], Y[g, dyn.IY], math.sqrt(vgx * vgx + vgy * vgy),
                                       math.atan2(vgx, vgy), others, kc_n[g], navp[g, P_LOOK], MAX_BEAR_AWAY,
                                       navp[g, P_TURN_RATE])
+
+
+@njit(cache=True, error_model="numpy")
+def _hull_radius(hull):
+    """The largest distance of a boat-frame outline's points from its reference point [m]: the placed outline lies
+    within that of the boat's position."""
+    r2 = 0.0
+    for i in range(hull.shape[0]):
+        r2 = max(r2, hull[i, 0] * hull[i, 0] + hull[i, 1] * hull[i, 1])
+    return math.sqrt(r2)
+
+
+@njit(cache=True, error_model="numpy")
+def _within(y, px, py, r):
+    """True when the point (px, py) is within r of the boat whose state is y (the outline's distance to a mark is
+    worth computing: a mark further than her hull's radius plus its own cannot touch her)."""
+    return (px - y[dyn.IX]) ** 2 + (py - y[dyn.IY]) ** 2 <= r * r
 
 
 @njit(cache=True, error_model="numpy")
