@@ -64,7 +64,8 @@ def _check(out, mark_index):
         t_round.append(rounded[0])
     assert not [i for i in out.incidents if i["rule"] == "31"]  # no boat touches a mark (contact too)
     # she is given room: until she has rounded she never yields, and nobody's incident is hers
-    inside = [(t, k) for t, k, _ in out.events[0] if t < t_round[0]]
+    # (steering clear of the mark itself, keep-clear value 31, is not yielding: kernel.encounters._mark_ahead)
+    inside = [(t, k) for t, k, v in out.events[0] if t < t_round[0] and not (k == EV_KEEP_CLEAR and v == 31.0)]
     assert not [t for t, k in inside if k in (EV_KEEP_CLEAR, EV_INCIDENT)]
     assert not [i for i in out.incidents if i["boat"] == "inside" and i["t"] < t_round[0]]
 
@@ -120,3 +121,45 @@ def test_three_boats_round_a_leeward_gate_the_inside_one_given_room():
     reach off at 110-128° for 40-55 s keeping clear of each other (rules 11 and 12 as they come round in
     turn) before they beat: legal, and slow."""
     _check(_gate(1.6), 2)
+
+
+def _alone_at_the_mark(rules):
+    """One yd41 on starboard tack, 9 lengths down a track that passes 2.5 m (centre to centre) to the right of
+    the windward mark (left to port): her hull would graze it (half-beam 2.1 m, the buoy 1 m)."""
+    mx, my = 0.0, 926.0
+    psi = math.radians(360.0 - 41.0)
+    back = np.array([-math.sin(psi), -math.cos(psi)])
+    right = np.array([math.cos(psi), -math.sin(psi)])
+    d = {"name": "mark", "simulation": {"dt_s": 0.05, "duration_s": 60.0, "record_interval_s": 0.2, "seed": 4},
+         "wind": {"tws_ms": 5.0, "twd_deg": 0.0},
+         "course": {"kind": "windward_leeward", "leg_nm": 0.5, "laps": 1, "rounding": "port", "twd_deg": 0.0},
+         "boats": [{"name": "alone", "yacht": "yd41", "strategy": {"kind": "layline", "tack_on_headers": False}}]}
+    race = scenario.build(scenario.scenario_from_dict(d))
+    info = scenario.yacht_targets(race.yachts["yd41"], 5.0, "yd41")
+    x, y = np.array([mx, my]) + 2.5 * right + 9.0 * L * back
+    st, cmd = scenario.initial_state(info, 5.0, 0.0, 1.0, float(x), float(y), True, psi)
+    e = dataclasses.replace(race.boats[0], state=st, command=cmd, start_target=1)
+    r = Runner([e], build_bank(race.wind), race.course.model, race.dt, race.duration, race.record_every,
+               helm_every=race.helm_every, trim_every=race.trim_every, interaction=Interaction(rules=rules))
+    out = r.sail()
+    ix, iy, ih = index("x"), index("y"), index("heading")
+    poly = H.hull_polygon(out.boats[0].model.loa, out.boats[0].model.bmax)
+    q = np.zeros_like(poly)
+    gap = math.inf
+    for k in range(out.traj.shape[2]):
+        if np.isfinite(out.traj[0, ix, k]):
+            H.place(poly, out.traj[0, ix, k], out.traj[0, iy, k], out.traj[0, ih, k], q)
+            gap = min(gap, H.point_distance(q, mx, my) - 1.0)
+    return out, gap
+
+
+def test_a_crew_whose_track_would_graze_the_mark_steers_clear_of_it_and_rounds():
+    """Rule 31 seen coming (kernel.encounters._mark_ahead): on a track that would graze the mark, a crew racing
+    under the rules turns the least that clears it by a metre, the way that still leaves it to port, and rounds;
+    without the rules (no boats to meet, nothing judged) the same boat grazes it."""
+    alone, gap_off = _alone_at_the_mark(False)
+    assert gap_off <= 0.0
+    out, gap = _alone_at_the_mark(True)
+    assert gap > 0.0 and not out.incidents
+    assert [v for t, k, v in out.events[0] if k == EV_KEEP_CLEAR] == [31.0]
+    assert [t for t, k, v in out.events[0] if k == EV_ROUNDING and int(v) == 1]

@@ -170,13 +170,14 @@ def rules_step(ns, np_, obs, kind, can_tack, manoeuvring, ev):
         ns[NS_MODE] = FIXED_HEADING
         ns[NS_TARGET] = (hdg + ns[NS_PEN_DIR] * 60.0 * DEG) % (2.0 * math.pi)
         return True, DEC_NONE
-    # rule 14: a boat that should keep clear of this one is not, and contact is near
+    # rule 14: a boat that should keep clear of this one is not, and contact is near; or her track passes the
+    # mark she sails to too close (rule 31): she turns the least that clears it
     if obs[O_R14] > 0.0:
         if ns[NS_AVOID] != AVOID_STEER:
             ns[NS_AVOID_MODE] = ns[NS_MODE]
             ns[NS_AVOID_TARGET] = ns[NS_TARGET]
             ev[0] = EV_KEEP_CLEAR
-            ev[1] = 14.0
+            ev[1] = 14.0 if obs[O_R14] == 1.0 else 31.0  # a boat not keeping clear, or the mark ahead
         ns[NS_AVOID] = AVOID_STEER
         ns[NS_AVOID_OTHER] = -2.0  # acting under rule 14, not keeping clear
         ns[NS_AVOID_UNTIL] = t + AVOID_AFTER_S

@@ -106,11 +106,13 @@ O_GW_RULE = O_INT0 + 6  # ... the rule (10, 11, 12, 13; interaction.rules codes)
 O_GW_DOWN = O_INT0 + 7  # ... the least bear-away that passes astern of it by the clearance [rad] (NaN: none)
 O_GW_UP = O_INT0 + 8  # ... the least head-up that keeps clear [rad] (NaN: none within what she can sail)
 O_TACK_OK = O_INT0 + 9  # 1: a tack now would pass every neighbour by the clearance; 0: not
-O_R14 = O_INT0 + 10  # 1: a boat that should keep clear of this one is not, and contact is near (rule 14)
+O_R14 = O_INT0 + 10  # 1: a boat that should keep clear of this one is not, and contact is near (rule 14); 2: her
+# track passes the mark she sails to too close (rule 31, ``kernel.encounters._mark_ahead``)
 O_R14_TURN = O_INT0 + 11  # ... the least turn that avoids it [rad] (+ clockwise)
 O_ROW_BUSY = O_INT0 + 12  # 1: a boat is keeping clear of this one: hold her course (rule 16)
 O_NEAREST = O_INT0 + 13  # the gap to the nearest boat, hull ends apart [m] (inf: none near)
 O_GW_BEST = O_INT0 + 14  # the turn that keeps furthest from the boat to keep clear of when none clears [rad]
+O_R14_DIST = O_INT0 + 15  # O_R14 = 2: how close her track passes the mark, centre to centre [m]
 N_INT = 16
 NOBS = O_INT0 + N_INT
 
@@ -122,7 +124,7 @@ OBS_NAMES = (
     "mark_x", "mark_y", "mark_bearing", "mark_distance", "leg_kind", "leg_index", "goal_twa", "nav7",
     "air_speed_factor", "air_turn", "air_source", "air_loss", "give_way_to", "give_way_time", "give_way_rule",
     "give_way_bear_away", "give_way_head_up", "tack_clear", "rule14_act", "rule14_turn", "holding_course",
-    "nearest_gap", "give_way_best_turn", "int15",
+    "nearest_gap", "give_way_best_turn", "mark_miss",
 )
 assert len(OBS_NAMES) == NOBS
 

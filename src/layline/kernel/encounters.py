@@ -32,6 +32,7 @@ from layline.crew.observation import (
     O_GW_UP,
     O_NEAREST,
     O_R14,
+    O_R14_DIST,
     O_R14_TURN,
     O_ROW_BUSY,
     O_TACK_OK,
@@ -51,6 +52,8 @@ CLEARANCE = 0.5  # the margin a crew keeps, in hull lengths of the longer boat, 
 T_AVOID_S = 3.0  # a right-of-way boat acts under rule 14 this long before a contact the other is not avoiding [s]
 INCIDENT_COOLDOWN_S = 30.0  # a pair's incidents this close in time are one incident
 MARK_RADIUS_M = 1.0  # the radius of a mark's buoy [m] [E]
+MARK_CLEAR_M = 1.0  # how close to her side a crew lets the mark she sails to pass [m] [E]
+MARK_LOOK_S = 8.0  # how far ahead a crew sees her track touch the mark [s] [E]
 PINCH = 5.0 * math.pi / 180.0  # how far above her close-hauled angle a crew heads up to keep clear [rad]
 MAX_BEAR_AWAY = 60.0 * math.pi / 180.0  # the most a crew bears away to duck [rad]
 MAX_HEAD_UP = 45.0 * math.pi / 180.0  # the most it heads up off the wind [rad]
@@ -179,6 +182,7 @@ def encounters(t, Y, OBS, NS, STATUS, navp, models, model_idx, TWD, GROUP, HULL,
         OBS[b, O_GW_BEST] = 0.0
         OBS[b, O_TACK_OK] = 1.0
         OBS[b, O_R14] = 0.0
+        OBS[b, O_R14_DIST] = math.inf
         OBS[b, O_R14_TURN] = 0.0
         OBS[b, O_ROW_BUSY] = 0.0
         OBS[b, O_NEAREST] = math.inf
@@ -236,6 +240,13 @@ def encounters(t, Y, OBS, NS, STATUS, navp, models, model_idx, TWD, GROUP, HULL,
                                                                                         MARK_RADIUS_M):
                 hit = True
                 mx, my = w[W_BX], w[W_BY]
+        if course.kind[j] == WP_MARK:
+            _mark_ahead(b, Y, OBS, navp, HULL, vx, vy, w[W_PX], w[W_PY], w[W_SIDE], True)
+        elif course.kind[j] == WP_GATE:
+            # through the gate: its end on the right of the way through is left to starboard (``_pair_mark``)
+            a_right = 1.0 if (w[W_AX] - w[W_BX]) * w[W_RY] - (w[W_AY] - w[W_BY]) * w[W_RX] > 0.0 else -1.0
+            _mark_ahead(b, Y, OBS, navp, HULL, vx, vy, w[W_AX], w[W_AY], a_right, False)
+            _mark_ahead(b, Y, OBS, navp, HULL, vx, vy, w[W_BX], w[W_BY], -a_right, False)
         if hit and t - RB[b, RB_T31] >= INCIDENT_COOLDOWN_S:
             RB[b, RB_T31] = t
             _log(INC, INC_N, t, b, -1.0, R.R31, True, Y[b, dyn.IX], Y[b, dyn.IY], mx, my)
@@ -285,6 +296,43 @@ def encounters(t, Y, OBS, NS, STATUS, navp, models, model_idx, TWD, GROUP, HULL,
         OBS[g, O_GW_BEST] = best_turn(Y[g, dyn.IX], Y[g, dyn.IY], math.sqrt(vgx * vgx + vgy * vgy),
                                       math.atan2(vgx, vgy), others, kc_n[g], navp[g, P_LOOK], MAX_BEAR_AWAY,
                                       navp[g, P_TURN_RATE])
+
+
+@njit(cache=True, error_model="numpy")
+def _mark_ahead(b, Y, OBS, navp, HULL, vx, vy, mx, my, side, either):
+    """A mark boat b sails to, seen coming (rule 31, and rule 14's "avoid contact if reasonably possible").
+
+    If her track passes the mark (mx, my) within MARK_CLEAR_M of her side (her half-beam and its radius more,
+    centre to centre) in the next MARK_LOOK_S, the least turn that clears it goes into ``O_R14`` = 2 and
+    ``O_R14_TURN`` (+ clockwise); the navigator acts on it as on rule 14 (``keepclear.rules_step``). The turn is
+    the way that leaves the mark on its side (``side`` -1: to port, +1: to starboard; a gate's ends: the way
+    through) when that way can clear it; else, for a mark (``either``), the other way (she tacks or turns round
+    it after), but never for a gate's end (the other way misses the gate). Of a gate's two ends, the nearer
+    miss; a boat that another must keep clear of under rule 14 acts for that boat instead (the pairs come later).
+    """
+    x = Y[b, dyn.IX]
+    y = Y[b, dyn.IY]
+    hb = 0.0
+    for i in range(HULL.shape[1]):
+        hb = max(hb, abs(HULL[b, i, 1]))
+    margin = hb + MARK_RADIUS_M + MARK_CLEAR_M
+    _, d = closest_approach(mx - x, my - y, -vx, -vy, MARK_LOOK_S)
+    if d >= margin or (OBS[b, O_R14] == 2.0 and d >= OBS[b, O_R14_DIST]):
+        return
+    sp = math.sqrt(vx * vx + vy * vy)
+    cog = math.atan2(vx, vy)
+    turn = math.nan
+    for direction in (-side, side):  # the way that leaves it on its side first
+        a = turn_to_clear(x, y, sp, cog, mx, my, 0.0, 0.0, 0.0, margin, MARK_LOOK_S, direction, MAX_BEAR_AWAY,
+                          False, navp[b, P_TURN_RATE])
+        if math.isfinite(a):
+            turn = direction * a
+            break
+        if not either:
+            return
+    OBS[b, O_R14] = 2.0
+    OBS[b, O_R14_TURN] = turn if math.isfinite(turn) else 0.0
+    OBS[b, O_R14_DIST] = d
 
 
 @njit(cache=True, error_model="numpy")
