@@ -287,13 +287,14 @@ class Race:
     yachts: dict[str, Yacht]
     interaction: Interaction = Interaction()
 
-    def runner(self, record: bool = True) -> Runner:
-        """The race ready to be sailed step by step (``race.Runner``)."""
+    def runner(self, record: bool = True, parallel: bool | None = None) -> Runner:
+        """The race ready to be sailed step by step (``race.Runner``; ``parallel`` None: on the threads from
+        ``race.PARALLEL_MIN_BOATS`` boats, else as given)."""
         from layline.race import Runner
 
         return Runner(self.boats, build_bank(self.wind), self.course.model, self.dt, self.duration,
                       self.record_every, helm_every=self.helm_every, trim_every=self.trim_every, record=record,
-                      interaction=self.interaction)
+                      parallel=parallel, interaction=self.interaction)
 
     def run(self, progress=None, record: bool = True) -> RaceOutput:
         """Sail the race."""

@@ -13,9 +13,9 @@ import pytest
 
 from layline import scenario
 from layline.events import EV_DIRTY_AIR, EV_TACK
+from layline.kernel.lockstep import advance_lockstep, advance_lockstep_serial
 from layline.kernel.record import index
-from layline.race import Policy, Runner
-from layline.wind.field import build_bank
+from layline.race import Policy
 
 L = 24.0  # the acc-v5's length [m]
 TWD = 10.0  # the wind 10 deg right of the course: starboard tack is the lifted one from the start
@@ -58,9 +58,9 @@ def test_the_same_fleet_on_one_and_two_threads_and_again():
     race = _race(boats, duration=90.0)
 
     def sail(parallel):
-        return Runner(race.boats, build_bank(race.wind), race.course.model, race.dt, race.duration,
-                      race.record_every, helm_every=race.helm_every, trim_every=race.trim_every, parallel=parallel,
-                      interaction=race.interaction).sail()
+        r = race.runner(parallel=parallel)  # three boats: on one thread unless asked (race.PARALLEL_MIN_BOATS)
+        assert r._kernel is (advance_lockstep if parallel else advance_lockstep_serial)
+        return r.sail()
 
     one, two, again = sail(False), sail(True), race.run()
     for i in range(3):
