@@ -427,8 +427,10 @@ def rule15_limits(t_since_acquired, because_of_other, room_s):
 
 @njit(cache=True, error_model="numpy")
 def changing_course(r):
-    """Rule 16's "changes course": the yaw rate ``r`` [rad/s] is above ``TURNING_RATE`` (a helmsman's steady
-    corrections are below it)."""
+    """Rule 16's "changes course" read from the yaw rate: ``r`` [rad/s] above ``TURNING_RATE`` (a helmsman's steady
+    corrections are mostly below it). Rule 15's exception reads the yaw rate the same way
+    (``acquired_because_of_other``); rule 16.1 in the race kernel uses the crew's change of steering target instead
+    (``rule16_1_limits``)."""
     return abs(r) > TURNING_RATE
 
 
@@ -438,9 +440,13 @@ def rule16_1_limits(t_since_turning, kept_clear_at_start, room_s):
     to keep clear."
 
     True while the limitation holds: the right-of-way boat was changing course less than ``room_s`` s ago
-    (``t_since_turning``: the kernel keeps the last time ``changing_course`` was true for her) and the other
-    boat was keeping clear when that change began (``kept_clear_at_start``). A give-way boat that stops keeping
-    clear then was not given room: the breach is the right-of-way boat's.
+    (``t_since_turning``) and the other boat was keeping clear when that change began (``kept_clear_at_start``).
+    A give-way boat that stops keeping clear then was not given room: the breach is the right-of-way boat's.
+
+    The race kernel (``kernel.encounters``) counts as her change of course a change of what her crew steers to
+    (a new steering mode, or its target moved by ``encounters.COURSE_CHANGE``), not her yaw rate
+    (``changing_course``, which the helmsman's corrections round a steady course pass now and then); it then
+    blames her only if the other boat would have kept clear of her course before the change.
     """
     return kept_clear_at_start and t_since_turning < room_s
 
