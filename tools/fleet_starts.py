@@ -30,7 +30,8 @@ STRATEGIES = ("tack_on_headers", "layline", "favour_left", "favour_right", "cons
 TWS = (5.0, 4.0, 6.0, 7.0, 5.0, 6.0)
 
 
-def race(k: int):
+def build(k: int):
+    """Race k, built (``scenario.Race``), not yet sailed."""
     d = {"name": "fleet20", "simulation": {"dt_s": 0.05, "duration_s": 700.0, "record_interval_s": 0.2,
                                            "seed": 5 + k},
          "wind": {"tws_ms": TWS[k % len(TWS)], "twd_deg": 0.0,
@@ -39,7 +40,12 @@ def race(k: int):
          "boats": [{"name": f"B{i:02d}", "yacht": "yd41", "strategy": STRATEGIES[(i + k) % len(STRATEGIES)],
                     "start": {"behind_line_m": 40.0 + 25.0 * (i % 2)}} for i in range(20)],
          "interaction": {"wind_shadow": True, "rules": True}}
-    return scenario.build(scenario.scenario_from_dict(d)).run()
+    return scenario.build(scenario.scenario_from_dict(d))
+
+
+def race(k: int):
+    """Race k, sailed (``race.RaceOutput``)."""
+    return build(k).run()
 
 
 def touching(out) -> list[tuple[float, int, int]]:
