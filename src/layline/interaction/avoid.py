@@ -57,7 +57,10 @@ def turned_approach(x, y, speed, hdg, turn, ox, oy, ovx, ovy, horizon, rate):
     course and speed. The turn takes |turn| / rate, along an arc whose chord is taken as one straight leg
     (heading hdg + turn/2, length speed * tau * sinc(turn/2)): a crew that judged a big bear-away as if it
     were made at once found herself closer than she thought, or sailing onto a boat to leeward she meant to
-    pass astern of."""
+    pass astern of.
+
+    This is the approach for any turn; the crews' searches in the race kernel take ``turned_step``, the same
+    for the turns k TURN_STEP from tables (tests hold the two together)."""
     tau = min(abs(turn) / rate, horizon)
     half = 0.5 * turn
     chord = speed * (math.sin(half) / half if abs(half) > 1e-9 else 1.0)

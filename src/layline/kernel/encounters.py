@@ -230,6 +230,7 @@ def encounters(t, Y, OBS, NS, STATUS, navp, models, model_idx, TWD, GROUP, HULL,
         j = min(TG[b], course.kind.shape[0] - 1)
         w = course.wp[j]
         near = _hull_radius(HULL[b]) + MARK_RADIUS_M + 1.0  # further from her than this a mark cannot touch her
+        hb = _half_beam(HULL[b])
         if course.kind[j] == WP_MARK:
             hit = _within(Y[b], w[W_PX], w[W_PY], near) and H.touches_circle(POLY[b], w[W_PX], w[W_PY], MARK_RADIUS_M)
             mx, my = w[W_PX], w[W_PY]
@@ -241,12 +242,12 @@ def encounters(t, Y, OBS, NS, STATUS, navp, models, model_idx, TWD, GROUP, HULL,
                 hit = True
                 mx, my = w[W_BX], w[W_BY]
         if course.kind[j] == WP_MARK:
-            _mark_ahead(b, Y, OBS, navp, HULL, vx, vy, w[W_PX], w[W_PY], w[W_SIDE], True)
+            _mark_ahead(b, Y, OBS, navp, hb, vx, vy, w[W_PX], w[W_PY], w[W_SIDE], True)
         elif course.kind[j] == WP_GATE:
             # through the gate: its end on the right of the way through is left to starboard (``_pair_mark``)
             a_right = 1.0 if (w[W_AX] - w[W_BX]) * w[W_RY] - (w[W_AY] - w[W_BY]) * w[W_RX] > 0.0 else -1.0
-            _mark_ahead(b, Y, OBS, navp, HULL, vx, vy, w[W_AX], w[W_AY], a_right, False)
-            _mark_ahead(b, Y, OBS, navp, HULL, vx, vy, w[W_BX], w[W_BY], -a_right, False)
+            _mark_ahead(b, Y, OBS, navp, hb, vx, vy, w[W_AX], w[W_AY], a_right, False)
+            _mark_ahead(b, Y, OBS, navp, hb, vx, vy, w[W_BX], w[W_BY], -a_right, False)
         if hit and t - RB[b, RB_T31] >= INCIDENT_COOLDOWN_S:
             RB[b, RB_T31] = t
             _log(INC, INC_N, t, b, -1.0, R.R31, True, Y[b, dyn.IX], Y[b, dyn.IY], mx, my)
@@ -299,10 +300,10 @@ def encounters(t, Y, OBS, NS, STATUS, navp, models, model_idx, TWD, GROUP, HULL,
 
 
 @njit(cache=True, error_model="numpy")
-def _mark_ahead(b, Y, OBS, navp, HULL, vx, vy, mx, my, side, either):
+def _mark_ahead(b, Y, OBS, navp, half_beam, vx, vy, mx, my, side, either):
     """A mark boat b sails to, seen coming (rule 31, and rule 14's "avoid contact if reasonably possible").
 
-    If her track passes the mark (mx, my) within MARK_CLEAR_M of her side (her half-beam and its radius more,
+    If her track passes the mark (mx, my) within MARK_CLEAR_M of her side (her ``half_beam`` and its radius more,
     centre to centre) in the next MARK_LOOK_S, the least turn that clears it goes into ``O_R14`` = 2 and
     ``O_R14_TURN`` (+ clockwise); the navigator acts on it as on rule 14 (``keepclear.rules_step``). The turn is
     the way that leaves the mark on its side (``side`` -1: to port, +1: to starboard; a gate's ends: the way
@@ -312,10 +313,7 @@ def _mark_ahead(b, Y, OBS, navp, HULL, vx, vy, mx, my, side, either):
     """
     x = Y[b, dyn.IX]
     y = Y[b, dyn.IY]
-    hb = 0.0
-    for i in range(HULL.shape[1]):
-        hb = max(hb, abs(HULL[b, i, 1]))
-    margin = hb + MARK_RADIUS_M + MARK_CLEAR_M
+    margin = half_beam + MARK_RADIUS_M + MARK_CLEAR_M
     _, d = closest_approach(mx - x, my - y, -vx, -vy, MARK_LOOK_S)
     if d >= margin or (OBS[b, O_R14] == 2.0 and d >= OBS[b, O_R14_DIST]):
         return
@@ -343,6 +341,15 @@ def _hull_radius(hull):
     for i in range(hull.shape[0]):
         r2 = max(r2, hull[i, 0] * hull[i, 0] + hull[i, 1] * hull[i, 1])
     return math.sqrt(r2)
+
+
+@njit(cache=True, error_model="numpy")
+def _half_beam(hull):
+    """The largest half-breadth of a boat-frame outline [m] (its points' largest distance from the centreline)."""
+    hb = 0.0
+    for i in range(hull.shape[0]):
+        hb = max(hb, abs(hull[i, 1]))
+    return hb
 
 
 @njit(cache=True, error_model="numpy")
