@@ -166,3 +166,21 @@ def test_a_python_policy_answers_the_clear_air_decision(answer):
         assert tacks and abs(tacks[0] - asked[0][1]) < 1e-9
     else:
         assert not tacks or tacks[0] > asked[0][1] + 10.0
+
+
+def test_twenty_boats_with_the_rules_sail_the_same_on_one_and_two_threads():
+    """The threads share out each span's boats as they go (``kernel.atomic``): in a crowd with the rules on,
+    boat by boat, the same tracks, events and incidents as on one thread."""
+    boats = [{"name": f"B{i:02d}", "yacht": "acc-v5", "strategy": "tack_on_headers",
+              "start": {"behind_line_m": 30.0 + 50.0 * (i % 2)}} for i in range(20)]
+    d = {"name": "crowd", "simulation": {"dt_s": 0.05, "duration_s": 300.0, "record_interval_s": 1.0, "seed": 3},
+         "wind": {"tws_ms": 6.0, "twd_deg": 0.0},
+         "course": {"kind": "windward_leeward", "leg_nm": 0.6, "start_line_nm": 0.3}, "boats": boats,
+         "interaction": {"wind_shadow": True, "rules": True}}
+    race = scenario.build(scenario.scenario_from_dict(d))
+    r1, r2 = race.runner(parallel=False), race.runner(parallel=True)
+    assert r2._kernel is advance_lockstep
+    one, two = r1.sail(), r2.sail()
+    for i in range(20):
+        assert _same(one, two, i, i), boats[i]["name"]
+    assert one.incidents == two.incidents and len(one.incidents) >= 1  # the start and the beat: they met

@@ -16,6 +16,7 @@ from layline.events import (
     DEC_NONE,
     ST_RACING,
 )
+from layline.kernel.atomic import fetch_add, own_boats, try_boat
 from layline.kernel.boat import N_FORCE_CMDS, advance_boat
 from layline.yacht import dynamics as dyn
 
@@ -39,7 +40,9 @@ def advance_fleet(Y, C, OBS, REC, HS, TS, NS, helms, trims, navp, models_t, mode
     A boat stops early when it finishes, fails, runs out of time (step ``n_steps``) or meets a decision
     its Python policy must answer (``PENDING[b]`` = the decision code; when it resumes, the navigator
     is skipped at that step because the driver has applied the order). Boats run in parallel: thread
-    block j sails boats j, j + n, j + 2n, ... (n = ``len(models_t)``) with its own copies of the yachts,
+    block j sails boats j, j + n, j + 2n, ... (n = ``len(models_t)``), then any boat the other blocks have not
+    taken yet (``atomic.try_boat``: a block whose boats finish early does not wait for the others), with its
+    own copies of the yachts,
     the wind bank and the course (``models_t[j]``, ``banks_t[j]``, ``courses_t[j]``): read-only arrays
     shared by the threads cost an atomic reference count per use on one cache line, and with one shared
     yacht the fleet ran 2.8 times slower on two threads than with a copy per thread.
@@ -49,13 +52,18 @@ def advance_fleet(Y, C, OBS, REC, HS, TS, NS, helms, trims, navp, models_t, mode
     clock = (dt, step_end, n_steps, helm_every, trim_every, record_every)
     log = (ev_t, ev_kind, ev_val, ev_n)
     alone = (1.0, 0.0, -1.0, None)  # no other boat disturbs its wind, none it meets under the rules
+    taken = np.zeros(nb, dtype=np.int64)  # the boats a thread has taken (``atomic.fetch_add``)
     for jj in prange(nt):
         j = np.int64(jj)  # prange's index is unsigned; the typed lists take a signed one
         models = models_t[j]
         bank = banks_t[j]
         course = courses_t[j]
         work = new_work(Y, C, OBS, REC, HS, TS, NS, navp)
-        for b in range(j, nb, nt):
+        own = own_boats(j, nt, nb)
+        for q in range(own + nb):
+            b = try_boat(q, own, j, nt, nb)  # its own boats, then any boat no thread has taken yet
+            if fetch_add(taken, b, 1) != 0:
+                continue
             if STATUS[b] != ST_RACING or PENDING[b] != DEC_NONE:
                 continue
             advance_boat(b, Y, C, OBS, REC, HS, TS, NS, helms, trims, navp, models, model_idx, bank,

@@ -40,6 +40,7 @@ from layline.interaction.wake import (
     receiver_point,
     source_point,
 )
+from layline.kernel.atomic import fetch_add, own_boats, try_boat
 from layline.kernel.boat import advance_boat
 from layline.kernel.encounters import encounters
 from layline.kernel.fleet import new_work
@@ -151,7 +152,8 @@ def _advance_lockstep(fleet, crews, models_t, model_idx, banks_t, wind_idx, cour
     STATUS, T_FINISH, STEP, PENDING, NAV_SKIP)``, ``inter = (WAKE, WAKE_N, CUR, DIST, GROUP, LOCK, (wind
     shadow, rules, penalty degrees), HULL, POLY, RB, REL, INC, INC_N)`` (``kernel.encounters``),
     ``clock = (dt, step_end, n_steps, helm_every, trim_every, record_every, rules_every, shadow_every)``. Thread block j
-    sails boats j, j + n, ... with its own copies of the yachts, wind and course (as ``fleet.advance_fleet``).
+    sails boats j, j + n, ..., then any boat of the span the other threads have not taken yet
+    (``atomic.try_boat``), with its own copies of the yachts, wind and course (as ``fleet.advance_fleet``).
     Stops at a step where a boat waits for its Python policy (``PENDING``), with that step's boats that
     have not yet taken it still at it.
     """
@@ -167,6 +169,7 @@ def _advance_lockstep(fleet, crews, models_t, model_idx, banks_t, wind_idx, cour
     boxes = np.zeros((nb, 4))
     active = np.zeros(nb, dtype=np.bool_)
     grid = build_grid(boxes, active, GROUP, 100.0)  # (typed; replaced at each evaluation of the wakes)
+    taken = np.zeros(nb, dtype=np.int64)  # the boats taken by a thread in the span (``atomic.fetch_add``)
     while S < step_end:
         felt = False
         t = S * dt
@@ -193,13 +196,19 @@ def _advance_lockstep(fleet, crews, models_t, model_idx, banks_t, wind_idx, cour
         if rules:
             s_next = min(s_next, (S // rules_every + 1) * rules_every)
         span = (dt, s_next, n_steps, helm_every, trim_every, record_every)
+        for b in range(nb):
+            taken[b] = 0
         for jj in prange(nt):
             j = np.int64(jj)
             models = models_t[j]
             bank = banks_t[j]
             course = courses_t[j]
             work = new_work(Y, C, OBS, REC, HS, TS, NS, navp)
-            for b in range(j, nb, nt):
+            own = own_boats(j, nt, nb)
+            for q in range(own + nb):
+                b = try_boat(q, own, j, nt, nb)  # its own boats, then any boat no thread has taken yet
+                if fetch_add(taken, b, 1) != 0:
+                    continue
                 if felt:
                     # its disturbance from the wakes shed at S: a function of its own state and the wakes only,
                     # neither of which another boat's sailing changes (one parallel region less per evaluation)
