@@ -1,10 +1,12 @@
-"""An atomic counter for the compiled fleet loops: threads that share out the boats of a span as they go.
+"""Atomic flags for the compiled fleet loops: threads that share out the boats of a span as they go.
 
 numba's parallel loops hand each thread a fixed share of the iterations (its ``parallel_chunksize`` does
 not change that under the OpenMP and workqueue threading layers), so a thread whose boats cost more in
 one span, or that the host holds back, keeps the other waiting at the end of it. ``fetch_add`` is LLVM's
-``atomicrmw add`` (sequentially consistent) on one element of an int64 array: each thread takes the next
-boat from a shared counter until none is left. Which thread sails a boat changes no result.
+``atomicrmw add`` (sequentially consistent) on one element of an int64 array. Each boat of a span has a
+flag: a thread tries its own boats first, then every boat from the last down (``try_boat``), and sails
+those whose flag it is the first to raise, so that every boat is sailed once, by whichever thread gets
+to her first. Which thread sails a boat changes no result.
 
 numba's analysis of a parallel loop does not know that the call writes the array: an element of it read
 after the loop in the same function may be the value from before it. The fleet loops only ever touch the
