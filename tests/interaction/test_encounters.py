@@ -121,3 +121,45 @@ def test_the_results_dataset_carries_the_incident_and_saves_it(tmp_path):
     assert list(table["rule"]) == ["10"] and list(table["boat"]) == ["P"] and list(table["other"]) == ["S"]
     back = results.load(results.save(ds, tmp_path / "r.nc"))
     assert list(results.incident_table(back)["rule"]) == ["10"]
+
+
+def _astern(bear_away_deg):
+    """S on starboard, P on port, on a beat: P, 8 s behind the crossing of _crossing, passes about two lengths
+    astern (to leeward) of S. 24 s in, 16 s before P would cross S's track, S's sailor bears away by
+    ``bear_away_deg`` (0: she holds her course). P's policy answers every crossing with "hold"."""
+    u = 3.3
+    ha, hb = math.radians(-40.0), math.radians(40.0)
+    a = {"x_m": -u * 40 * math.sin(ha), "y_m": -1500.0 - u * 40 * math.cos(ha), "tack": "starboard"}
+    b = {"x_m": -u * 48 * math.sin(hb), "y_m": -1500.0 - u * 48 * math.cos(hb), "tack": "port"}
+    strat = {"kind": "layline", "tack_on_headers": False}
+    d = {"name": "astern", "simulation": {"dt_s": 0.05, "duration_s": 80.0, "record_interval_s": 1.0, "seed": 1},
+         "wind": {"tws_ms": 5.0, "twd_deg": 0.0}, "course": {"kind": "upwind_beat", "leg_nm": 3.0, "twd_deg": 0.0},
+         "boats": [{"name": "S", "yacht": "yd41", "strategy": strat, "start": a},
+                   {"name": "P", "yacht": "yd41", "strategy": strat, "start": b}],
+         "interaction": {"rules": True}}
+    race = scenario.build(scenario.scenario_from_dict(d), policies={"P": _Stubborn()})
+    r = race.runner()
+    turn = int(round(24.0 / race.dt))
+    for end in (turn, r.n_steps + 1):
+        while True:
+            r.advance(end)
+            if not r.pending():
+                break
+            r.ask_policies()
+        if end == turn and bear_away_deg > 0.0:
+            r.command(0, ("down", bear_away_deg))
+    return r.output()
+
+
+def test_a_starboard_boat_that_bears_away_onto_a_port_boat_passing_astern_breaks_rule_16_2():
+    """RRS 16.2: "on a beat to windward when a port-tack boat is keeping clear by sailing to pass to leeward of a
+    starboard-tack boat, the starboard-tack boat shall not bear away if as a result the port-tack boat must change
+    course immediately to continue keeping clear." P holds her course (her policy); S bearing away 45° onto her
+    makes the incident S's under 16.2 (P, compelled, is not at fault); S holding hers, P passes astern and nothing
+    is logged."""
+    held = _astern(0.0)
+    assert held.incidents == []
+    out = _astern(45.0)
+    assert out.incidents, "the bear-away did not bring S down onto P"
+    assert (out.incidents[0]["boat"], out.incidents[0]["other"], out.incidents[0]["rule"]) == ("S", "P", "16.2")
+    assert not any(i["boat"] == "P" for i in out.incidents)

@@ -83,9 +83,9 @@ def test_the_fleet_starts_and_rounds(fleet):
 
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason="in a 20-boat start and first beat the crews still meet in ways they do not "
-                   "resolve, most of them in the crowd at and past the windward mark: this race 5 incidents and hulls "
-                   "touching 2 times (min gap 0 m); over six such starts (tools/fleet_starts.py: TWS 4-7 m/s, "
-                   "strategies rotated) 25 incidents, 16 with contact (2 at a mark), and 13 times hulls touching; "
+                   "resolve, most of them in the crowd at and past the windward mark: this race 3 incidents and hulls "
+                   "touching once (min gap 0 m); over six such starts (tools/fleet_starts.py: TWS 4-7 m/s, "
+                   "strategies rotated) 26 incidents, 16 with contact (1 at a mark), and 14 times hulls touching; "
                    "two-boat encounters are clean (1,000 of 1,000, test_encounters.py)")
 def test_no_contact_in_a_twenty_boat_start_and_first_beat(fleet):
     assert _gaps(fleet)[0] > 0.0

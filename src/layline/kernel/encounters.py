@@ -22,7 +22,8 @@ import numpy as np
 from numba import njit
 
 from layline.course import W_AX, W_AY, W_BX, W_BY, W_PX, W_PY, W_RX, W_RY, W_SIDE, WP_GATE, WP_MARK
-from layline.crew.navstate import NS_MODE, NS_PENALTY, NS_TARGET
+from layline.crew.keepclear import AVOID_STEER
+from layline.crew.navstate import NS_AVOID, NS_AVOID_OTHER, NS_MODE, NS_PENALTY, NS_TARGET
 from layline.crew.observation import (
     O_GW_BEST,
     O_GW_DOWN,
@@ -61,9 +62,17 @@ K_GW = 4  # the boats a crew keeping clear of several weighs her best turn again
 
 # per boat: the rules' state kept between evaluations (docs/rules.md §3)
 RB_TACK, RB_TACKING, RB_TWA, RB_TURN_T, RB_CHANGED, RB_T31, RB_MODE, RB_TARGET, RB_VX, RB_VY, RB_VX0, RB_VY0 = range(12)
-N_RB = 12
+# rule 18.3's flags, each the index of a mark (its waypoint) or -1: the mark whose zone she was in at the last
+# evaluation, the mark in whose zone she passed head to wind from port to starboard (kept while she stays in
+# it), the mark whose zone she entered on starboard and has stayed in on starboard since
+RB_ZONE, RB_Z_TACKED, RB_Z_STBD = 12, 13, 14
+RB_TWA0 = 15  # her TWA at the evaluation before (rule 16.2: whether she bore away since)
+N_RB = 16
 V_X, V_Y, V_TX, V_TY = range(4)  # a boat's ground velocity now and, after a tack now, close-hauled (encounters)
 COURSE_CHANGE = 2.0 * math.pi / 180.0  # a change of the crew's steering target this large is a change of course
+# rule 16.2: a boat bears away while her |TWA| grows faster than rule 16's turning rate within this long of her crew's
+# last change of course (a 90 degree bear-away at the helmsman's 6 deg/s takes 15 s) [E]
+BEAR_AWAY_S = 15.0
 # per pair, kept by the lower-numbered boat in one of its K slots
 (REL_OTHER, REL_GIVE, REL_ROW_T, REL_BECAUSE, REL_TURN_T, REL_KC0, REL_INC_T, REL_KC_PREV, REL_ML_GIVER, REL_ML_RULE,
  REL_ML_MARK, REL_ML_X, REL_ML_Y, REL_SEEN) = range(14)
@@ -81,6 +90,9 @@ def new_encounters(n_boats: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np
     rb[:, RB_TURN_T] = -1e9
     rb[:, RB_T31] = -1e9
     rb[:, RB_MODE] = -1.0
+    rb[:, RB_ZONE] = -1.0
+    rb[:, RB_Z_TACKED] = -1.0
+    rb[:, RB_Z_STBD] = -1.0
     rel = np.zeros((n_boats, K_REL, N_REL))
     rel[:, :, REL_OTHER] = -1.0
     return rb, rel, np.zeros((MAX_INCIDENTS, N_INC)), np.zeros(1, dtype=np.int64)
@@ -172,6 +184,7 @@ def encounters(t, Y, OBS, NS, STATUS, navp, models, model_idx, TWD, GROUP, HULL,
     # each boat's length, read once: a model is a named tuple of some 70 fields, and taking one out of the
     # typed list copies them all (in the pair loop that was most of its time)
     loa = np.zeros(nb)
+    hbeam = np.zeros(nb)  # and half-beam (rule 18.3's fetching)
     reach = 0.0
     for b in range(nb):
         OBS[b, O_GW_OTHER] = -1.0
@@ -196,9 +209,12 @@ def encounters(t, Y, OBS, NS, STATUS, navp, models, model_idx, TWD, GROUP, HULL,
         last = RB[b, RB_TACK] if RB[b, RB_TACK] != 0.0 else (1.0 if twa >= 0.0 else -1.0)
         tk = R.tack(twa, boom, last)
         RB[b, RB_CHANGED] = 1.0 if tk != last else 0.0
+        _zone_flags(b, Y, RB, POLY, loa[b], _hull_radius(HULL[b]), course, TG, tk,
+                    R.passes_head_to_wind(RB[b, RB_TWA], twa) and twa > 0.0)
         RB[b, RB_TACKING] = 1.0 if R.tacking(RB[b, RB_TWA], twa, RB[b, RB_TACKING] > 0.0,
                                              navp[b, P_TWA_UP_HDG]) else 0.0
         RB[b, RB_TACK] = tk
+        RB[b, RB_TWA0] = RB[b, RB_TWA] if RB[b, RB_MODE] >= 0.0 else twa  # (the first evaluation: none before)
         RB[b, RB_TWA] = twa
         # rule 16's "changes course": her crew changes what it steers to (a new mode, or the target moved by
         # COURSE_CHANGE), not the helmsman's weaving round a steady one (its yaw rate passes
@@ -231,6 +247,7 @@ def encounters(t, Y, OBS, NS, STATUS, navp, models, model_idx, TWD, GROUP, HULL,
         w = course.wp[j]
         near = _hull_radius(HULL[b]) + MARK_RADIUS_M + 1.0  # further from her than this a mark cannot touch her
         hb = _half_beam(HULL[b])
+        hbeam[b] = hb
         if course.kind[j] == WP_MARK:
             hit = _within(Y[b], w[W_PX], w[W_PY], near) and H.touches_circle(POLY[b], w[W_PX], w[W_PY], MARK_RADIUS_M)
             mx, my = w[W_PX], w[W_PY]
@@ -279,7 +296,7 @@ def encounters(t, Y, OBS, NS, STATUS, navp, models, model_idx, TWD, GROUP, HULL,
                             or boxes[b, 3] < boxes[a, 1]:
                         continue
                     if _near(a, b, Y, OBS, navp, loa, vel):
-                        _pair(a, b, t, Y, OBS, NS, navp, loa, TWD, POLY, RB, REL, INC, INC_N,
+                        _pair(a, b, t, Y, OBS, NS, navp, loa, hbeam, TWD, POLY, RB, REL, INC, INC_N,
                               (penalty_deg, period), log, course, TG, vel, kc_of, kc_n)
     # a boat that no turn clears of every boat she must keep clear of: the turn that keeps her furthest from
     # the nearest of them
@@ -297,6 +314,36 @@ def encounters(t, Y, OBS, NS, STATUS, navp, models, model_idx, TWD, GROUP, HULL,
         OBS[g, O_GW_BEST] = best_turn(Y[g, dyn.IX], Y[g, dyn.IY], math.sqrt(vgx * vgx + vgy * vgy),
                                       math.atan2(vgx, vgy), others, kc_n[g], navp[g, P_LOOK], MAX_BEAR_AWAY,
                                       navp[g, P_TURN_RATE])
+
+
+@njit(cache=True, error_model="numpy")
+def _zone_flags(b, Y, RB, POLY, loa, radius, course, TG, tk, tacked_p_to_s):
+    """Rule 18.3's state of boat b at the mark she rounds next (a mark, not the start, a gate or the finish: rule
+    18's preamble and docs/rules.md §3), from her placed outline (``radius``: its ``_hull_radius``): whether she
+    is in its zone (three of her own hull lengths from the mark's surface: in a fleet of one length, the zone of
+    every pair), whether she passed head to wind from port to starboard in it (``tacked_p_to_s``, at this
+    evaluation) and whether she has been on starboard since entering it."""
+    j = TG[b]
+    inz = False
+    if 0 < j < course.kind.shape[0] - 1 and course.kind[j] == WP_MARK:
+        w = course.wp[j]
+        zr = M.ZONE_LENGTHS * loa
+        # (further than the zone, her hull's radius and the buoy's from the mark, no part of her is in it)
+        inz = _within(Y[b], w[W_PX], w[W_PY], zr + radius + MARK_RADIUS_M) and M.in_zone(POLY[b], w[W_PX], w[W_PY],
+                                                                                        MARK_RADIUS_M, zr)
+    if not inz:
+        RB[b, RB_ZONE] = -1.0
+        RB[b, RB_Z_TACKED] = -1.0
+        RB[b, RB_Z_STBD] = -1.0
+        return
+    if RB[b, RB_ZONE] != j:  # she enters the zone now
+        RB[b, RB_Z_TACKED] = -1.0
+        RB[b, RB_Z_STBD] = j if tk == R.STARBOARD else -1.0
+    elif tk != R.STARBOARD:
+        RB[b, RB_Z_STBD] = -1.0
+    if tacked_p_to_s:
+        RB[b, RB_Z_TACKED] = j
+    RB[b, RB_ZONE] = j
 
 
 @njit(cache=True, error_model="numpy")
@@ -407,7 +454,7 @@ def _near(a, b, Y, OBS, navp, loa, vel):
 
 
 @njit(cache=True, error_model="numpy")
-def _pair(a, b, t, Y, OBS, NS, navp, loa, TWD, POLY, RB, REL, INC, INC_N, cost, log, course, TG,
+def _pair(a, b, t, Y, OBS, NS, navp, loa, hbeam, TWD, POLY, RB, REL, INC, INC_N, cost, log, course, TG,
           vel, kc_of, kc_n):
     """One pair of neighbours that can come near each other (``_near``): conflict for the crews, rules 10–16,
     contact and breaches. ``kc_of[g, :kc_n[g]]``: the boats g keeps clear of so far (``encounters`` weighs her
@@ -427,7 +474,7 @@ def _pair(a, b, t, Y, OBS, NS, navp, loa, TWD, POLY, RB, REL, INC, INC_N, cost, 
     look = max(navp[a, P_LOOK], navp[b, P_LOOK])
     t_c, d_c = closest_approach(xb - xa, yb - ya, vbx - vax, vby - vay, look)
     k = _slot(REL, a, b, t)
-    room_giver, room_rule = _mark_room(a, b, k, t, Y, POLY, RB, REL, TWD, navp, loa, course, TG)
+    room_giver, room_rule, tacker = _mark_room(a, b, k, t, Y, POLY, RB, REL, TWD, navp, loa, hbeam, course, TG)
     give, rule = R.right_of_way(POLY[a], Y[a, dyn.IPSI], RB[a, RB_TACK], RB[a, RB_TACKING] > 0.0, POLY[b],
                                 Y[b, dyn.IPSI], RB[b, RB_TACK], RB[b, RB_TACKING] > 0.0, room_giver, room_rule)
     # rule 15: when right of way changes hands, and whether because of the other boat's actions
@@ -456,6 +503,21 @@ def _pair(a, b, t, Y, OBS, NS, navp, loa, TWD, POLY, RB, REL, INC, INC_N, cost, 
         REL[a, k, REL_KC0] = REL[a, k, REL_KC_PREV]
     if RB[r, RB_TURN_T] == t:
         REL[a, k, REL_TURN_T] = t
+    # rule 16.2: on a beat, the port-tack boat keeping clear by sailing to pass to leeward of the starboard-tack
+    # boat (at the last evaluation, holding her course; to leeward of her course before the change), the
+    # starboard-tack boat bears away (her crew changed course within BEAR_AWAY_S, and her |TWA| grew by more than
+    # rule 16's turning rate over the period) and the port-tack boat, holding her course, no longer keeps clear:
+    # she must change course immediately to continue keeping clear
+    broken16_2 = False
+    if rule == R.R10 and RB[g, RB_TACK] == R.PORT:
+        twa_r = abs(RB[r, RB_TWA])
+        beat = abs(RB[g, RB_TWA]) < 0.5 * math.pi and twa_r < 0.5 * math.pi
+        bore_away = (t - RB[r, RB_TURN_T] < BEAR_AWAY_S
+                     and twa_r - abs(RB[r, RB_TWA0]) > R.TURNING_RATE * period)
+        if beat and bore_away and REL[a, k, REL_KC_PREV] > 0.0 and not kc:
+            broken16_2 = R.rule16_2_broken(True, RB[g, RB_TACK], RB[r, RB_TACK],
+                                           R.passes_to_leeward(POLY[g], vgx, vgy, POLY[r], RB[r, RB_VX0],
+                                                               RB[r, RB_VY0], TWD[g]), True, True, False)
     REL[a, k, REL_KC_PREV] = 1.0 if kc else 0.0
     # what the give-way boat's crew sees: the time to contact and the turns that would keep her clear
     t_hit = R.time_to_contact(POLY[g], vgx, vgy, POLY[r], vrx, vry, navp[g, P_LOOK], CLEARANCE * lmax)
@@ -522,7 +584,17 @@ def _pair(a, b, t, Y, OBS, NS, navp, loa, TWD, POLY, RB, REL, INC, INC_N, cost, 
         # still be keeping clear
         limited16 = R.keeps_clear(POLY[g], vgx, vgy, POLY[r], Y[r, dyn.IX], Y[r, dyn.IY], RB[r, RB_VX0],
                                   RB[r, RB_VY0], ov, R.KC_HORIZON_S, R.KC_TURN, R.KC_IMMEDIATE_S, 0.0)
-    breaker, brule = R.judge(0 if g == a else 1, rule, kc, limited15, limited16, False)
+    breaker, brule = R.judge(0 if g == a else 1, rule, kc, limited15, limited16, broken16_2)
+    if breaker < 0 and tacker >= 0:
+        # rule 18.3(a): the boat that tacked in the zone "shall not cause the other boat to sail above close-hauled
+        # to avoid contact": the other, keeping clear of her, is steering round her (her crew's keep-clear turn,
+        # NS_AVOID_OTHER) above close-hauled
+        d = a if tacker == 0 else b
+        o = b if tacker == 0 else a
+        if g == o and NS[o, NS_AVOID] == AVOID_STEER and NS[o, NS_AVOID_OTHER] == d and M.above_close_hauled(
+                R.twa_of(Y[o, dyn.IPSI], TWD[o]), navp[o, P_TWA_UP_HDG]):
+            breaker = tacker
+            brule = R.R18_3
     fault = -1
     if breaker >= 0:
         fault = a if breaker == 0 else b
@@ -565,16 +637,20 @@ def _pair_mark(a, b, Y, course, TG):
 
 
 @njit(cache=True, error_model="numpy")
-def _mark_room(a, b, k, t, Y, POLY, RB, REL, TWD, navp, loa, course, TG):
+def _mark_room(a, b, k, t, Y, POLY, RB, REL, TWD, navp, loa, hbeam, course, TG):
     """Rule 18 between a and b at the mark they both round next (``interaction.marks``): (the boat that shall
-    give mark-room, the rule), or (-1, R_NONE). Keeps the pair's 18.2(a) latch, set when the first of them
-    reaches the zone and cleared by 18.2(b) or when rule 18 stops applying. Not applied: 18.2(d), 18.3 and
+    give mark-room, the rule, the boat with rule 18.3's duties: 0 for a, 1 for b, -1 neither). Keeps the pair's
+    18.2(a) latch, set when the first of them reaches the zone and cleared by 18.2(b) or when rule 18 stops
+    applying. Rule 18.3 from the boats' zone flags (``_zone_flags``): a boat that passed head to wind from port
+    to starboard in the zone of a mark left to port and one on starboard fetching it; 18.2 does not apply
+    between them, and if the other has been on starboard since entering the zone, the tacker gives her
+    mark-room once she is overlapped inside (18.3(b); 18.3(a) is judged in ``_pair``). Not applied: 18.2(d) and
     whether one of them must tack at the mark (docs/rules.md)."""
     j, cx, cy, side = _pair_mark(a, b, Y, course, TG)
     if j < 0:
         REL[a, k, REL_ML_GIVER] = -1.0
         REL[a, k, REL_ML_MARK] = -1.0
-        return -1, R.R_NONE
+        return -1, R.R_NONE, -1
     la = loa[a]
     lb = loa[b]
     da = M.mark_distance(POLY[a], cx, cy, MARK_RADIUS_M)
@@ -593,6 +669,20 @@ def _mark_room(a, b, k, t, Y, POLY, RB, REL, TWD, navp, loa, course, TG):
     ov = R.overlap(POLY[a], Y[a, dyn.IPSI], RB[a, RB_TACK], twa_a, POLY[b], Y[b, dyn.IPSI], RB[b, RB_TACK], twa_b,
                    applies)
     a_inside = M.inside(POLY[a], Y[a, dyn.IPSI], POLY[b], Y[b, dyn.IPSI], cx, cy)
+    # rule 18.3: either of them may be the boat that tacked in the zone (course.kind: a mark, so _pair_mark's side
+    # is the side to leave it on)
+    suspended = False
+    tacker = -1
+    for q in range(2):
+        d, o = (a, b) if q == 0 else (b, a)
+        if RB[d, RB_Z_TACKED] != j:
+            continue
+        fetch_o = M.fetching(Y[o, dyn.IX], Y[o, dyn.IY], RB[o, RB_TACK], TWD[o], navp[o, P_TWA_UP_HDG], cx, cy,
+                             MARK_RADIUS_M, side, hbeam[o])
+        susp, duties = M.rule18_3(side, True, RB[o, RB_TACK], fetch_o, RB[o, RB_Z_STBD] == j)
+        suspended = suspended or susp
+        if duties:
+            tacker = q
     latch = int(REL[a, k, REL_ML_GIVER])
     if latch >= 0 and (REL[a, k, REL_ML_MARK] != j or not applies):
         latch = -1
@@ -603,11 +693,13 @@ def _mark_room(a, b, k, t, Y, POLY, RB, REL, TWD, navp, loa, course, TG):
                                                                               TWD[entitled])) < 0.5 * math.pi,
                               z_ent):
             latch = -1
-    if latch < 0 and applies and (za or zb):
+    if latch < 0 and applies and (za or zb) and not suspended:
         g, rr = M.mark_room(ov, a_inside, za, zb, da, db, zr)
         if g >= 0:
             latch = g
             REL[a, k, REL_ML_RULE] = rr
             REL[a, k, REL_ML_MARK] = j
     REL[a, k, REL_ML_GIVER] = latch
-    return M.mark_room_giver(applies, latch, int(REL[a, k, REL_ML_RULE]), ov, a_inside, False, False, -1)
+    giver, rule = M.mark_room_giver(applies, latch, int(REL[a, k, REL_ML_RULE]), ov, a_inside, False, suspended,
+                                    tacker)
+    return giver, rule, tacker if applies else -1
