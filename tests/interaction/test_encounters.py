@@ -72,18 +72,26 @@ class _Stubborn(Policy):
         return "rule"
 
 
-def _crossing(policies=None, penalty="two_turns"):
-    u = 3.3  # about a yd41's beat speed in 5 m/s: the two would meet at (0, -1500) after 40 s, well short
-    ha, hb = math.radians(-40.0), math.radians(40.0)  # of the start line, which they beat up to
+def _beat_crossing(policies, penalty, p_late_s, duration_s):
+    """S on starboard and P on port beating toward each other: S would reach (0, -1500) after 40 s, well short of
+    the start line they beat up to, P ``p_late_s`` later (at about a yd41's beat speed in 5 m/s). The race built."""
+    u = 3.3
+    ha, hb = math.radians(-40.0), math.radians(40.0)
     a = {"x_m": -u * 40 * math.sin(ha), "y_m": -1500.0 - u * 40 * math.cos(ha), "tack": "starboard"}
-    b = {"x_m": -u * 40 * math.sin(hb), "y_m": -1500.0 - u * 40 * math.cos(hb), "tack": "port"}
+    tb = 40.0 + p_late_s
+    b = {"x_m": -u * tb * math.sin(hb), "y_m": -1500.0 - u * tb * math.cos(hb), "tack": "port"}
     strat = {"kind": "layline", "tack_on_headers": False}
-    d = {"name": "cross", "simulation": {"dt_s": 0.05, "duration_s": 220.0, "record_interval_s": 1.0, "seed": 1},
+    d = {"name": "cross", "simulation": {"dt_s": 0.05, "duration_s": duration_s, "record_interval_s": 1.0, "seed": 1},
          "wind": {"tws_ms": 5.0, "twd_deg": 0.0}, "course": {"kind": "upwind_beat", "leg_nm": 3.0, "twd_deg": 0.0},
          "boats": [{"name": "S", "yacht": "yd41", "strategy": strat, "start": a},
                    {"name": "P", "yacht": "yd41", "strategy": strat, "start": b}],
          "interaction": {"rules": True, "penalty": penalty}}
-    return scenario.build(scenario.scenario_from_dict(d), policies=policies).run()
+    return scenario.build(scenario.scenario_from_dict(d), policies=policies)
+
+
+def _crossing(policies=None, penalty="two_turns"):
+    """The two would meet at (0, -1500) after 40 s."""
+    return _beat_crossing(policies, penalty, 0.0, 220.0).run()
 
 
 def test_a_port_tack_boat_that_holds_on_is_at_fault_and_takes_two_turns():
@@ -127,17 +135,7 @@ def _astern(bear_away_deg):
     """S on starboard, P on port, on a beat: P, 8 s behind the crossing of _crossing, passes about two lengths
     astern (to leeward) of S. 24 s in, 16 s before P would cross S's track, S's sailor bears away by
     ``bear_away_deg`` (0: she holds her course). P's policy answers every crossing with "hold"."""
-    u = 3.3
-    ha, hb = math.radians(-40.0), math.radians(40.0)
-    a = {"x_m": -u * 40 * math.sin(ha), "y_m": -1500.0 - u * 40 * math.cos(ha), "tack": "starboard"}
-    b = {"x_m": -u * 48 * math.sin(hb), "y_m": -1500.0 - u * 48 * math.cos(hb), "tack": "port"}
-    strat = {"kind": "layline", "tack_on_headers": False}
-    d = {"name": "astern", "simulation": {"dt_s": 0.05, "duration_s": 80.0, "record_interval_s": 1.0, "seed": 1},
-         "wind": {"tws_ms": 5.0, "twd_deg": 0.0}, "course": {"kind": "upwind_beat", "leg_nm": 3.0, "twd_deg": 0.0},
-         "boats": [{"name": "S", "yacht": "yd41", "strategy": strat, "start": a},
-                   {"name": "P", "yacht": "yd41", "strategy": strat, "start": b}],
-         "interaction": {"rules": True}}
-    race = scenario.build(scenario.scenario_from_dict(d), policies={"P": _Stubborn()})
+    race = _beat_crossing({"P": _Stubborn()}, "two_turns", 8.0, 80.0)
     r = race.runner()
     turn = int(round(24.0 / race.dt))
     for end in (turn, r.n_steps + 1):
