@@ -303,3 +303,42 @@ def test_a_boat_that_tacked_in_the_zone_gives_mark_room_to_the_one_overlapped_in
 
     assert rule_p_keeps_clear_by(True) == R.R18_3
     assert rule_p_keeps_clear_by(False) == R.R18_2A1
+
+
+def test_an_inside_overlap_from_clear_astern_that_the_outside_boat_cannot_give_room_to_is_not_entitled_18_2d():
+    """RRS 18.2(d): B, clear astern of A at one evaluation, has an inside overlap (to leeward of A, between her and
+    the windward mark, left to port) at the next, and A's hull is closer to the mark than B's beam, as it has been
+    since the overlap began: B is not entitled to mark-room, and A keeps clear of her as the windward boat (rule
+    11), not as the outside boat (18.2(a)(1)). With A far enough from the mark to give room, or with B overlapped
+    already at the first evaluation, A keeps clear under 18.2(a)(1). The pair's 18.2(a) latch is cleared between
+    the two evaluations (as 18.2(b) clears it), so that 18.2(a) is judged again with B inside."""
+    from layline.crew.observation import O_GW_OTHER, O_GW_RULE
+    from layline.interaction import rules as R
+    from layline.kernel.encounters import REL_ML_GIVER, REL_OTHER
+    from layline.yacht import dynamics as dyn
+
+    info = _yd41()
+
+    def rule_a_keeps_clear_by(a_lateral_m, b_astern_first):
+        # A nearly abeam of the mark, her track a_lateral_m + 6 m from it
+        a_pt, psi, fwd, stbd = _on_layline(info, 0.3, a_lateral_m)
+        inside = a_pt - 0.7 * L * fwd - 4.6 * stbd  # overlapped on her leeward quarter
+        first = a_pt - 1.2 * L * fwd if b_astern_first else inside  # B clear astern of her, or there already
+        r = _runner(1, [(float(a_pt[0]), float(a_pt[1]), 1.0, True, psi),
+                        (float(first[0]), float(first[1]), 1.0, True, psi)], names=("A", "B"))
+        every = r.interaction.every
+        r.advance(every)
+        s = r.state
+        s.Y[1, dyn.IX], s.Y[1, dyn.IY] = float(inside[0]), float(inside[1])
+        k = [q for q in range(s.REL.shape[1]) if s.REL[0, q, REL_OTHER] == 1.0]
+        assert k, "the pair was not judged at the first evaluation"
+        s.REL[0, k[0], REL_ML_GIVER] = -1.0
+        r.advance(2 * every)
+        assert s.OBS[0, O_GW_OTHER] == 1.0  # A keeps clear of B
+        return int(s.OBS[0, O_GW_RULE])
+
+    # A's hull 2.9 m from the buoy's surface (her track 6 m from its centre, half-beam 2.1 m, buoy 1 m): less than
+    # B's beam of 4.2 m
+    assert rule_a_keeps_clear_by(0.0, True) == R.R11
+    assert rule_a_keeps_clear_by(5.0, True) == R.R18_2A1  # 7.9 m: room for B
+    assert rule_a_keeps_clear_by(0.0, False) == R.R18_2A1  # the overlap began before, not from clear astern

@@ -76,7 +76,12 @@ BEAR_AWAY_S = 15.0
 # per pair, kept by the lower-numbered boat in one of its K slots
 (REL_OTHER, REL_GIVE, REL_ROW_T, REL_BECAUSE, REL_TURN_T, REL_KC0, REL_INC_T, REL_KC_PREV, REL_ML_GIVER, REL_ML_RULE,
  REL_ML_MARK, REL_ML_X, REL_ML_Y, REL_SEEN) = range(14)
-N_REL = 14
+# rule 18.2(d): overlapped (the terms applying as rule 18 does) at the last evaluation; which of the pair (0: the
+# lower-numbered, 1: the other) was clear astern then (-1 neither); since the overlap began: which was inside,
+# whether she obtained it from clear astern or by passing head to wind to windward, and whether the outside boat
+# has been unable to give mark-room ever since
+REL_OV18, REL_ASTERN, REL_D_IN, REL_D_HOW, REL_D_UNABLE = 14, 15, 16, 17, 18
+N_REL = 19
 K_REL = 8
 # an incident: when, the boat at fault, the other (-1 for a mark), the rule, contact or not, positions
 I_T, I_FAULT, I_OTHER, I_RULE, I_CONTACT, I_XF, I_YF, I_XO, I_YO = range(9)
@@ -126,6 +131,11 @@ def _slot(rel, a, b, t):
     rel[a, free, REL_ML_RULE] = 0.0
     rel[a, free, REL_ML_MARK] = -1.0
     rel[a, free, REL_SEEN] = t
+    rel[a, free, REL_OV18] = 0.0
+    rel[a, free, REL_ASTERN] = -1.0
+    rel[a, free, REL_D_IN] = -1.0
+    rel[a, free, REL_D_HOW] = 0.0
+    rel[a, free, REL_D_UNABLE] = 0.0
     return free
 
 
@@ -637,6 +647,41 @@ def _pair_mark(a, b, Y, course, TG):
 
 
 @njit(cache=True, error_model="numpy")
+def _rule18_2d(a, b, k, Y, POLY, RB, REL, hbeam, ov, a_inside, cx, cy):
+    """Rule 18.2(d) for the pair (a, b) at the mark (cx, cy): True when the boat inside now obtained her inside overlap
+    from clear astern or by passing head to wind to windward of the other, and the outside boat has been unable to
+    give her mark-room (``marks.able_to_give_mark_room``: the gap between the outside hull and the mark is less
+    than the inside boat's beam) at every evaluation since the overlap began; she is then not entitled to
+    mark-room under 18.2(a) or 18.2(c). Keeps the pair's overlap history in its REL slot ``k``: ``ov`` is the
+    overlap with the terms applying as rule 18 does, judged only while the pair is judged at this mark."""
+    ins = 0 if a_inside else 1
+    no_entitlement = False
+    if ov:
+        if REL[a, k, REL_OV18] == 0.0:  # the overlap begins
+            p, o = (a, b) if ins == 0 else (b, a)
+            from_astern = REL[a, k, REL_ASTERN] == ins
+            # passing head to wind onto the tack she is on now, to windward of the other (rule 13's turn)
+            tacked = (RB[p, RB_CHANGED] > 0.0 or RB[p, RB_TACKING] > 0.0) and RB[p, RB_TACK] == RB[o, RB_TACK] \
+                and not R.leeward(POLY[p], Y[p, dyn.IPSI], POLY[o], Y[o, dyn.IPSI], RB[p, RB_TACK])
+            REL[a, k, REL_D_IN] = ins
+            REL[a, k, REL_D_HOW] = 1.0 if from_astern or tacked else 0.0
+            REL[a, k, REL_D_UNABLE] = 1.0
+        if REL[a, k, REL_D_IN] == ins:
+            p, o = (a, b) if ins == 0 else (b, a)
+            if M.able_to_give_mark_room(POLY[o], cx, cy, MARK_RADIUS_M, 2.0 * hbeam[p]):
+                REL[a, k, REL_D_UNABLE] = 0.0
+            no_entitlement = M.rule18_2d(REL[a, k, REL_D_HOW] > 0.0, REL[a, k, REL_D_UNABLE] > 0.0)
+    REL[a, k, REL_OV18] = 1.0 if ov else 0.0
+    if R.clear_astern(POLY[a], POLY[b], Y[b, dyn.IPSI]):
+        REL[a, k, REL_ASTERN] = 0.0
+    elif R.clear_astern(POLY[b], POLY[a], Y[a, dyn.IPSI]):
+        REL[a, k, REL_ASTERN] = 1.0
+    else:
+        REL[a, k, REL_ASTERN] = -1.0
+    return no_entitlement
+
+
+@njit(cache=True, error_model="numpy")
 def _mark_room(a, b, k, t, Y, POLY, RB, REL, TWD, navp, loa, hbeam, course, TG):
     """Rule 18 between a and b at the mark they both round next (``interaction.marks``): (the boat that shall
     give mark-room, the rule, the boat with rule 18.3's duties: 0 for a, 1 for b, -1 neither). Keeps the pair's
@@ -644,12 +689,15 @@ def _mark_room(a, b, k, t, Y, POLY, RB, REL, TWD, navp, loa, hbeam, course, TG):
     applying. Rule 18.3 from the boats' zone flags (``_zone_flags``): a boat that passed head to wind from port
     to starboard in the zone of a mark left to port and one on starboard fetching it; 18.2 does not apply
     between them, and if the other has been on starboard since entering the zone, the tacker gives her
-    mark-room once she is overlapped inside (18.3(b); 18.3(a) is judged in ``_pair``). Not applied: 18.2(d) and
-    whether one of them must tack at the mark (docs/rules.md)."""
+    mark-room once she is overlapped inside (18.3(b); 18.3(a) is judged in ``_pair``). Rule 18.2(d) from the
+    pair's overlap history (``_rule18_2d``). Not applied: whether one of them must tack at the mark
+    (docs/rules.md)."""
     j, cx, cy, side = _pair_mark(a, b, Y, course, TG)
     if j < 0:
         REL[a, k, REL_ML_GIVER] = -1.0
         REL[a, k, REL_ML_MARK] = -1.0
+        REL[a, k, REL_OV18] = 0.0
+        REL[a, k, REL_ASTERN] = -1.0
         return -1, R.R_NONE, -1
     la = loa[a]
     lb = loa[b]
@@ -669,6 +717,7 @@ def _mark_room(a, b, k, t, Y, POLY, RB, REL, TWD, navp, loa, hbeam, course, TG):
     ov = R.overlap(POLY[a], Y[a, dyn.IPSI], RB[a, RB_TACK], twa_a, POLY[b], Y[b, dyn.IPSI], RB[b, RB_TACK], twa_b,
                    applies)
     a_inside = M.inside(POLY[a], Y[a, dyn.IPSI], POLY[b], Y[b, dyn.IPSI], cx, cy)
+    no_entitlement = _rule18_2d(a, b, k, Y, POLY, RB, REL, hbeam, ov, a_inside, cx, cy)
     # rule 18.3: either of them may be the boat that tacked in the zone (course.kind: a mark, so _pair_mark's side
     # is the side to leave it on)
     suspended = False
@@ -700,6 +749,6 @@ def _mark_room(a, b, k, t, Y, POLY, RB, REL, TWD, navp, loa, hbeam, course, TG):
             REL[a, k, REL_ML_RULE] = rr
             REL[a, k, REL_ML_MARK] = j
     REL[a, k, REL_ML_GIVER] = latch
-    giver, rule = M.mark_room_giver(applies, latch, int(REL[a, k, REL_ML_RULE]), ov, a_inside, False, suspended,
-                                    tacker)
+    giver, rule = M.mark_room_giver(applies, latch, int(REL[a, k, REL_ML_RULE]), ov, a_inside, no_entitlement,
+                                    suspended, tacker)
     return giver, rule, tacker if applies else -1
