@@ -219,7 +219,8 @@ def encounters(t, Y, OBS, NS, STATUS, navp, models, model_idx, TWD, GROUP, HULL,
         last = RB[b, RB_TACK] if RB[b, RB_TACK] != 0.0 else (1.0 if twa >= 0.0 else -1.0)
         tk = R.tack(twa, boom, last)
         RB[b, RB_CHANGED] = 1.0 if tk != last else 0.0
-        _zone_flags(b, Y, RB, POLY, loa[b], _hull_radius(HULL[b]), course, TG, tk,
+        radius = _hull_radius(HULL[b])
+        _zone_flags(b, Y, RB, POLY, loa[b], radius, course, TG, tk,
                     R.passes_head_to_wind(RB[b, RB_TWA], twa) and twa > 0.0)
         RB[b, RB_TACKING] = 1.0 if R.tacking(RB[b, RB_TWA], twa, RB[b, RB_TACKING] > 0.0,
                                              navp[b, P_TWA_UP_HDG]) else 0.0
@@ -255,7 +256,7 @@ def encounters(t, Y, OBS, NS, STATUS, navp, models, model_idx, TWD, GROUP, HULL,
         # rule 31: touching a mark of the leg she sails (the next waypoint's marks)
         j = min(TG[b], course.kind.shape[0] - 1)
         w = course.wp[j]
-        near = _hull_radius(HULL[b]) + MARK_RADIUS_M + 1.0  # further from her than this a mark cannot touch her
+        near = radius + MARK_RADIUS_M + 1.0  # further from her than this a mark cannot touch her
         hb = _half_beam(HULL[b])
         hbeam[b] = hb
         if course.kind[j] == WP_MARK:
@@ -647,13 +648,14 @@ def _pair_mark(a, b, Y, course, TG):
 
 
 @njit(cache=True, error_model="numpy")
-def _rule18_2d(a, b, k, Y, POLY, RB, REL, hbeam, ov, a_inside, cx, cy):
+def _rule18_2d(a, b, k, Y, POLY, RB, REL, hbeam, ov, a_inside, a_astern, b_astern, cx, cy):
     """Rule 18.2(d) for the pair (a, b) at the mark (cx, cy): True when the boat inside now obtained her inside overlap
     from clear astern or by passing head to wind to windward of the other, and the outside boat has been unable to
     give her mark-room (``marks.able_to_give_mark_room``: the gap between the outside hull and the mark is less
     than the inside boat's beam) at every evaluation since the overlap began; she is then not entitled to
     mark-room under 18.2(a) or 18.2(c). Keeps the pair's overlap history in its REL slot ``k``: ``ov`` is the
-    overlap with the terms applying as rule 18 does, judged only while the pair is judged at this mark."""
+    overlap with the terms applying as rule 18 does, ``a_astern`` / ``b_astern`` whether a / b is clear astern of
+    the other now, judged only while the pair is judged at this mark."""
     ins = 0 if a_inside else 1
     no_entitlement = False
     if ov:
@@ -672,12 +674,7 @@ def _rule18_2d(a, b, k, Y, POLY, RB, REL, hbeam, ov, a_inside, cx, cy):
                 REL[a, k, REL_D_UNABLE] = 0.0
             no_entitlement = M.rule18_2d(REL[a, k, REL_D_HOW] > 0.0, REL[a, k, REL_D_UNABLE] > 0.0)
     REL[a, k, REL_OV18] = 1.0 if ov else 0.0
-    if R.clear_astern(POLY[a], POLY[b], Y[b, dyn.IPSI]):
-        REL[a, k, REL_ASTERN] = 0.0
-    elif R.clear_astern(POLY[b], POLY[a], Y[a, dyn.IPSI]):
-        REL[a, k, REL_ASTERN] = 1.0
-    else:
-        REL[a, k, REL_ASTERN] = -1.0
+    REL[a, k, REL_ASTERN] = 0.0 if a_astern else (1.0 if b_astern else -1.0)
     return no_entitlement
 
 
@@ -714,10 +711,13 @@ def _mark_room(a, b, k, t, Y, POLY, RB, REL, TWD, navp, loa, hbeam, course, TG):
     applies = M.rule18_applies(za, zb, True, opposite, beat_a, beat_b, False, True, True, False)
     twa_a = R.twa_of(Y[a, dyn.IPSI], TWD[a])
     twa_b = R.twa_of(Y[b, dyn.IPSI], TWD[b])
-    ov = R.overlap(POLY[a], Y[a, dyn.IPSI], RB[a, RB_TACK], twa_a, POLY[b], Y[b, dyn.IPSI], RB[b, RB_TACK], twa_b,
-                   applies)
+    # Definition Overlap with the terms applying as rule 18 does (rules.overlap), its two clear-astern tests kept
+    # for 18.2(d)
+    a_astern = R.clear_astern(POLY[a], POLY[b], Y[b, dyn.IPSI])
+    b_astern = R.clear_astern(POLY[b], POLY[a], Y[a, dyn.IPSI])
+    ov = R.terms_apply(RB[a, RB_TACK], RB[b, RB_TACK], twa_a, twa_b, applies) and not a_astern and not b_astern
     a_inside = M.inside(POLY[a], Y[a, dyn.IPSI], POLY[b], Y[b, dyn.IPSI], cx, cy)
-    no_entitlement = _rule18_2d(a, b, k, Y, POLY, RB, REL, hbeam, ov, a_inside, cx, cy)
+    no_entitlement = _rule18_2d(a, b, k, Y, POLY, RB, REL, hbeam, ov, a_inside, a_astern, b_astern, cx, cy)
     # rule 18.3: either of them may be the boat that tacked in the zone (course.kind: a mark, so _pair_mark's side
     # is the side to leave it on)
     suspended = False
